@@ -1,1 +1,39 @@
-fn main() {}
+//! Cost of one shading evaluation: the inner loop of Phong shading.
+#![allow(missing_docs)]
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use glam::Vec3;
+use illum_lighting::{Light, Lighting, Material, SpecularModel};
+use std::hint::black_box;
+
+fn shade(c: &mut Criterion) {
+    let material = Material::default();
+    for (name, specular) in [
+        ("phong", SpecularModel::Phong),
+        ("blinn", SpecularModel::Blinn),
+    ] {
+        let lighting = Lighting {
+            ambient: Vec3::splat(0.3),
+            lights: vec![Light::point(Vec3::new(5.0, 5.0, 5.0), Vec3::ONE)],
+            specular,
+        };
+        let normals: Vec<Vec3> = (0..1024)
+            .map(|i| {
+                let a = i as f32 * 0.01;
+                Vec3::new(a.sin(), a.cos(), 0.5).normalize()
+            })
+            .collect();
+        c.bench_function(&format!("shade_1024_points_one_light_{name}"), |b| {
+            b.iter(|| {
+                let mut sum = Vec3::ZERO;
+                for &n in &normals {
+                    sum += lighting.shade(&material, black_box(n), n, Vec3::new(0.0, 0.0, 5.0));
+                }
+                sum
+            });
+        });
+    }
+}
+
+criterion_group!(benches, shade);
+criterion_main!(benches);

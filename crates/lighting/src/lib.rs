@@ -1,1 +1,64 @@
-//! TODO
+//! The classical illumination models of Rogers' *Procedural Elements for Computer Graphics*
+//! (after Phong 1975 and Blinn 1977), one shading function per RGB channel, in linear values.
+//!
+//! The full model (the lecture's model 4, with several lights added linearly) is
+//!
+//! ```text
+//! I = Ka Ia + sum_l att_l spot_l Il (Kd max(N.L, 0) + Ks spec)
+//! spec = max(R.V, 0)^n          R = 2 (N.L) N - L          (Phong)
+//!      | max(N.H, 0)^n          H = normalize(L + V)       (Blinn)
+//! att  = 1 / (d^p + K)                                     (point and spot lights; 1 for directional)
+//! ```
+//!
+//! Models 1 to 3 are special cases: no lights gives `I = Ka Ia` (model 1), `Ks = 0` gives the Lambertian
+//! model 2, and `p = 0, K = 0` (the default [`Attenuation`]) gives model 3. Nothing is clamped inside the
+//! model: values above 1 are left for the tone mapper.
+//!
+//! ```
+//! use glam::Vec3;
+//! use illum_lighting::{Light, Lighting, Material};
+//!
+//! // A point lit head-on by a light at the eye: I = Ka Ia + Il Kd + Il Ks.
+//! let lighting = Lighting {
+//!     ambient: Vec3::splat(0.3),
+//!     lights: vec![Light::point(Vec3::new(0.0, 0.0, 5.0), Vec3::ONE)],
+//!     ..Lighting::default()
+//! };
+//! let material = Material::grey(0.6, 0.3, 0.2, 20.0);
+//! let eye = Vec3::new(0.0, 0.0, 5.0);
+//! let i = lighting.shade(&material, Vec3::ZERO, Vec3::Z, eye);
+//! assert!((i.x - (0.6 * 0.3 + 0.3 + 0.2)).abs() < 1e-6);
+//! ```
+
+use glam::Vec3;
+
+mod error;
+mod light;
+mod material;
+mod model;
+
+pub use error::LightingError;
+pub use light::{Attenuation, Incidence, Light};
+pub use material::Material;
+pub use model::{
+    Lighting, SpecularModel, Terms, ambient, blinn_specular, lambert, phong_specular, reflect,
+};
+
+/// Checks that every component of `v` is finite and non-negative, naming `field` in the error.
+pub(crate) fn check_non_negative(field: &'static str, v: Vec3) -> Result<(), LightingError> {
+    for value in v.to_array() {
+        check_scalar(field, value)?;
+    }
+    Ok(())
+}
+
+/// Checks that `value` is finite and non-negative, naming `field` in the error.
+pub(crate) fn check_scalar(field: &'static str, value: f32) -> Result<(), LightingError> {
+    if !value.is_finite() {
+        Err(LightingError::NotFinite { field, value })
+    } else if value < 0.0 {
+        Err(LightingError::Negative { field, value })
+    } else {
+        Ok(())
+    }
+}

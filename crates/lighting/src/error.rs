@@ -1,0 +1,26 @@
+/// Why a material or a light is not a valid input to the illumination model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LightingError {
+    /// A coefficient, intensity or exponent is below zero.
+    #[error("{field} is negative ({value})")]
+    Negative {
+        /// The field, as the scene format names it (`kd`, `intensity`, `attenuation.p`, ...).
+        field: &'static str,
+        /// The offending value.
+        value: f32,
+    },
+    /// A value is NaN or infinite.
+    #[error("{field} is not a finite number ({value})")]
+    NotFinite {
+        /// The field, as the scene format names it.
+        field: &'static str,
+        /// The offending value.
+        value: f32,
+    },
+    /// A direction vector has zero length, so no direction is defined.
+    #[error("{field} has zero length")]
+    ZeroDirection {
+        /// The field, as the scene format names it.
+        field: &'static str,
+    },
+}
