@@ -1,0 +1,673 @@
+//! glTF 2.0 loading (`.gltf` with external or embedded buffers, `.glb`) through the `gltf` crate.
+
+use std::path::{Path, PathBuf};
+
+use glam::{Mat4, Vec2, Vec3, Vec4};
+use gltf::accessor::{DataType, Dimensions};
+use gltf::mesh::Mode;
+
+use crate::model::read_file;
+use crate::{
+    AlphaMode, GltfMaterial, ImageSource, LoadOptions, Mesh, MeshError, Model, ModelCamera,
+    ModelLight, ModelLightKind, ModelMaterial, TextureRef, Wrap,
+};
+
+/// Extensions this loader honours when a file lists them as required.
+const SUPPORTED_EXTENSIONS: [&str; 2] = ["KHR_lights_punctual", "KHR_materials_emissive_strength"];
+
+/// Deeper node hierarchies are rejected (no recursion is used, so this only bounds work).
+pub const MAX_NODE_DEPTH: usize = 256;
+
+fn err(path: &Path, element: impl Into<String>, message: impl Into<String>) -> MeshError {
+    MeshError::Gltf {
+        path: path.to_path_buf(),
+        element: element.into(),
+        message: message.into(),
+    }
+}
+
+/// Loads a glTF 2.0 file: every mesh primitive of the default scene (else the first scene, else
+/// every root node) in world space.
+///
+/// Node matrices are composed through the hierarchy (parent times child); a node whose world
+/// matrix has a negative determinant gets its winding reversed, as glTF requires. Triangle lists,
+/// strips and fans are read, indexed or not; points and lines are skipped (noted in
+/// [`Model::notes`]). POSITION, NORMAL, TEXCOORD_0 and COLOR_0 are read with any component type
+/// allowed by the specification (normalized integers become floats). Primitives without normals
+/// get the smooth normals of their own triangles, missing UVs are (0, 0), missing colours white.
+/// Each glTF material becomes one [`ModelMaterial::Gltf`] at the same index; primitives without
+/// a material use a trailing [`GltfMaterial::default`]. Cameras (perspective only) and
+/// KHR_lights_punctual lights are returned in world space: they look down their node's -Z with
+/// +Y up.
+///
+/// Errors name the file and the element: unsupported required extensions (all listed), buffers
+/// shorter than their `byteLength` (truncated `.glb` or `.bin`), accessors out of their buffer
+/// view or of an unexpected type, indices out of range, non-finite positions, node cycles,
+/// and more triangles than `max_triangles` (checked before reading any vertex).
+pub fn load_gltf(path: &Path, options: &LoadOptions) -> Result<Model, MeshError> {
+    let bytes = read_file(path)?;
+    let gltf = parse(path, &bytes)?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let buffers = resolve_buffers(path, &dir, &gltf)?;
+
+    let instances = walk_nodes(path, &gltf)?;
+
+    // Count before reading anything big.
+    let mut triangles = 0usize;
+    for inst in &instances {
+        if let Some(mesh) = inst.node.mesh() {
+            for prim in mesh.primitives() {
+                let n = match prim.indices() {
+                    Some(a) => a.count(),
+                    None => prim
+                        .get(&gltf::Semantic::Positions)
+                        .map_or(0, |a| a.count()),
+                };
+                triangles = triangles.saturating_add(match prim.mode() {
+                    Mode::Triangles => n / 3,
+                    Mode::TriangleStrip | Mode::TriangleFan => n.saturating_sub(2),
+                    _ => 0,
+                });
+            }
+        }
+    }
+    if triangles > options.max_triangles {
+        return Err(MeshError::TooManyTriangles {
+            path: path.to_path_buf(),
+            count: triangles,
+            limit: options.max_triangles,
+        });
+    }
+
+    let mut model = Model::default();
+    for m in gltf.materials() {
+        model
+            .materials
+            .push(ModelMaterial::Gltf(material(path, &dir, &buffers, &m)?));
+    }
+    let default_material = model.materials.len() as u32;
+    let mut need_default = false;
+    let mut skipped_modes = 0usize;
+
+    for inst in &instances {
+        let node = &inst.node;
+        let world = inst.world;
+        if let Some(cam) = node.camera() {
+            match cam.projection() {
+                gltf::camera::Projection::Perspective(p) => model.cameras.push(ModelCamera {
+                    name: cam.name().map(str::to_owned),
+                    eye: world.transform_point3(Vec3::ZERO),
+                    forward: world
+                        .transform_vector3(Vec3::NEG_Z)
+                        .normalize_or(Vec3::NEG_Z),
+                    up: world.transform_vector3(Vec3::Y).normalize_or(Vec3::Y),
+                    yfov_deg: p.yfov().to_degrees(),
+                    aspect: p.aspect_ratio(),
+                    znear: p.znear(),
+                    zfar: p.zfar(),
+                }),
+                gltf::camera::Projection::Orthographic(_) => {
+                    model
+                        .notes
+                        .push(format!("camera {}: orthographic, skipped", cam.index()));
+                }
+            }
+        }
+        if let Some(light) = node.light() {
+            use gltf::khr_lights_punctual::Kind;
+            model.lights.push(ModelLight {
+                name: light.name().map(str::to_owned),
+                kind: match light.kind() {
+                    Kind::Point => ModelLightKind::Point,
+                    Kind::Directional => ModelLightKind::Directional,
+                    Kind::Spot {
+                        inner_cone_angle,
+                        outer_cone_angle,
+                    } => ModelLightKind::Spot {
+                        inner_cone: inner_cone_angle,
+                        outer_cone: outer_cone_angle,
+                    },
+                },
+                color: light.color(),
+                intensity: light.intensity(),
+                range: light.range(),
+                position: world.transform_point3(Vec3::ZERO),
+                direction: world
+                    .transform_vector3(Vec3::NEG_Z)
+                    .normalize_or(Vec3::NEG_Z),
+            });
+        }
+        let Some(mesh) = node.mesh() else { continue };
+        for prim in mesh.primitives() {
+            if !matches!(
+                prim.mode(),
+                Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+            ) {
+                skipped_modes += 1;
+                continue;
+            }
+            let material = if let Some(i) = prim.material().index() {
+                i as u32
+            } else {
+                need_default = true;
+                default_material
+            };
+            let element = format!("mesh {} primitive {}", mesh.index(), prim.index());
+            let mut part = read_primitive(path, &element, &buffers, &prim, material)?;
+            part.transform(world);
+            model.mesh.append(&part, 0);
+        }
+    }
+    if skipped_modes > 0 {
+        model
+            .notes
+            .push(format!("{skipped_modes} point or line primitives skipped"));
+    }
+    if need_default {
+        model
+            .materials
+            .push(ModelMaterial::Gltf(GltfMaterial::default()));
+    }
+    model.mesh.validate().map_err(|e| MeshError::InFile {
+        path: path.to_path_buf(),
+        source: Box::new(e),
+    })?;
+    Ok(model)
+}
+
+/// Parses and validates the document; unsupported required extensions are reported first.
+fn parse(path: &Path, bytes: &[u8]) -> Result<gltf::Gltf, MeshError> {
+    let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| gltf_error(path, &e))?;
+    let unsupported: Vec<String> = raw
+        .extensions_required()
+        .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
+        .map(str::to_owned)
+        .collect();
+    if !unsupported.is_empty() {
+        return Err(MeshError::UnsupportedExtensions {
+            path: path.to_path_buf(),
+            extensions: unsupported,
+        });
+    }
+    gltf::Gltf::from_slice(bytes).map_err(|e| gltf_error(path, &e))
+}
+
+fn gltf_error(path: &Path, e: &gltf::Error) -> MeshError {
+    match e {
+        gltf::Error::Validation(list) => {
+            let (first, rest) = match list.split_first() {
+                Some((f, r)) => (f, r.len()),
+                None => return err(path, "document", "invalid"),
+            };
+            let more = if rest > 0 {
+                format!(" (and {rest} more problems)")
+            } else {
+                String::new()
+            };
+            err(path, first.0.to_string(), format!("{}{more}", first.1))
+        }
+        gltf::Error::Binary(b) => err(path, "glb", b.to_string()),
+        gltf::Error::Deserialize(d) => err(
+            path,
+            format!("JSON line {} column {}", d.line(), d.column()),
+            d.to_string(),
+        ),
+        other @ gltf::Error::Io(_) => err(path, "document", other.to_string()),
+    }
+}
+
+/// The bytes of every buffer: GLB BIN chunk, data URI or external file, each checked against
+/// its `byteLength`.
+fn resolve_buffers(path: &Path, dir: &Path, gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>, MeshError> {
+    let mut out = Vec::new();
+    for b in gltf.buffers() {
+        let element = format!("buffer {}", b.index());
+        let data = match b.source() {
+            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
+                err(
+                    path,
+                    &element,
+                    "refers to the GLB BIN chunk, but the file has none",
+                )
+            })?,
+            gltf::buffer::Source::Uri(uri) => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    decode_data_uri(rest).map_err(|m| err(path, &element, m))?.0
+                } else {
+                    let file = dir.join(percent_decode(uri));
+                    std::fs::read(&file)
+                        .map_err(|e| err(path, &element, format!("{}: {e}", file.display())))?
+                }
+            }
+        };
+        if data.len() < b.length() {
+            return Err(err(
+                path,
+                &element,
+                format!(
+                    "{} bytes, but byteLength is {} (truncated file?)",
+                    data.len(),
+                    b.length()
+                ),
+            ));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+/// Decodes the part after `data:` of a data URI: `[mime][;base64],payload`.
+fn decode_data_uri(rest: &str) -> Result<(Vec<u8>, Option<String>), String> {
+    let (head, payload) = rest.split_once(',').ok_or("data URI without ','")?;
+    let mime = head
+        .split(';')
+        .next()
+        .filter(|m| !m.is_empty())
+        .map(str::to_owned);
+    if head.ends_with(";base64") {
+        Ok((crate::base64::decode(payload)?, mime))
+    } else {
+        Ok((percent_decode(payload).into_bytes(), mime))
+    }
+}
+
+/// `%XX` escapes of a URI reference decoded (invalid escapes are kept as written).
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%'
+            && i + 2 < b.len()
+            && let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2]))
+        {
+            out.push(h * 16 + l);
+            i += 3;
+            continue;
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+fn hex(c: u8) -> Option<u8> {
+    (c as char).to_digit(16).map(|d| d as u8)
+}
+
+struct Instance<'a> {
+    node: gltf::Node<'a>,
+    world: Mat4,
+}
+
+/// Nodes of the scene to load with their world matrices, depth first, without recursion.
+///
+/// A node met twice (a cycle, or a child shared by two parents, both invalid glTF) is an error.
+fn walk_nodes<'a>(path: &Path, gltf: &'a gltf::Gltf) -> Result<Vec<Instance<'a>>, MeshError> {
+    let roots: Vec<gltf::Node<'a>> =
+        if let Some(scene) = gltf.default_scene().or_else(|| gltf.scenes().next()) {
+            scene.nodes().collect()
+        } else {
+            let mut is_child = vec![false; gltf.nodes().len()];
+            for n in gltf.nodes() {
+                for c in n.children() {
+                    is_child[c.index()] = true;
+                }
+            }
+            gltf.nodes().filter(|n| !is_child[n.index()]).collect()
+        };
+    let mut seen = vec![false; gltf.nodes().len()];
+    let mut stack: Vec<(gltf::Node<'a>, Mat4, usize)> = roots
+        .into_iter()
+        .rev()
+        .map(|n| (n, Mat4::IDENTITY, 0))
+        .collect();
+    let mut out = Vec::new();
+    while let Some((node, parent, depth)) = stack.pop() {
+        let element = format!("node {}", node.index());
+        if seen[node.index()] {
+            return Err(err(
+                path,
+                element,
+                "reached twice: the node hierarchy has a cycle or a shared child",
+            ));
+        }
+        if depth >= MAX_NODE_DEPTH {
+            return Err(err(
+                path,
+                element,
+                format!("hierarchy deeper than {MAX_NODE_DEPTH} levels"),
+            ));
+        }
+        seen[node.index()] = true;
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        let world = parent * local;
+        if !world.is_finite() {
+            return Err(err(path, element, "world matrix is not finite"));
+        }
+        let children: Vec<_> = node.children().collect();
+        for c in children.into_iter().rev() {
+            stack.push((c, world, depth + 1));
+        }
+        out.push(Instance { node, world });
+    }
+    Ok(out)
+}
+
+/// Checks that an accessor can be read without leaving its buffer view: at least one element,
+/// a stride no smaller than the element, and `offset + stride (count - 1) + size <= view length`.
+fn check_accessor(path: &Path, a: &gltf::Accessor<'_>) -> Result<(), MeshError> {
+    let element = format!("accessor {}", a.index());
+    if a.count() == 0 {
+        return Err(err(path, element, "count is 0"));
+    }
+    let fits = |offset: usize,
+                stride: Option<usize>,
+                size: usize,
+                count: usize,
+                view_len: usize|
+     -> bool {
+        let stride = stride.unwrap_or(size);
+        stride >= size
+            && stride
+                .checked_mul(count - 1)
+                .and_then(|s| s.checked_add(offset))
+                .and_then(|s| s.checked_add(size))
+                .is_some_and(|end| end <= view_len)
+    };
+    match (a.view(), a.sparse()) {
+        (None, None) => {
+            return Err(err(
+                path,
+                element,
+                "no buffer view (zero-filled accessors are not supported)",
+            ));
+        }
+        (Some(v), _) if !fits(a.offset(), v.stride(), a.size(), a.count(), v.length()) => {
+            return Err(err(
+                path,
+                element,
+                format!(
+                    "{} elements do not fit in buffer view {}",
+                    a.count(),
+                    v.index()
+                ),
+            ));
+        }
+        _ => {}
+    }
+    if let Some(s) = a.sparse() {
+        let ok = s.count() > 0
+            && s.count() <= a.count()
+            && fits(
+                s.indices().offset(),
+                None,
+                s.indices().index_type().size(),
+                s.count(),
+                s.indices().view().length(),
+            )
+            && fits(
+                s.values().offset(),
+                None,
+                a.size(),
+                s.count(),
+                s.values().view().length(),
+            );
+        if !ok {
+            return Err(err(
+                path,
+                element,
+                "sparse indices or values do not fit in their buffer views",
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn check_type(
+    path: &Path,
+    a: &gltf::Accessor<'_>,
+    what: &str,
+    dims: &[Dimensions],
+    types: &[DataType],
+) -> Result<(), MeshError> {
+    check_accessor(path, a)?;
+    if !dims.contains(&a.dimensions()) || !types.contains(&a.data_type()) {
+        return Err(err(
+            path,
+            format!("accessor {}", a.index()),
+            format!("{what} cannot be {:?} {:?}", a.dimensions(), a.data_type()),
+        ));
+    }
+    Ok(())
+}
+
+/// One primitive as a triangle mesh in its node's local space.
+fn read_primitive(
+    path: &Path,
+    element: &str,
+    buffers: &[Vec<u8>],
+    prim: &gltf::Primitive<'_>,
+    material: u32,
+) -> Result<Mesh, MeshError> {
+    use gltf::Semantic;
+    let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+    let missing = |a: &gltf::Accessor<'_>| {
+        err(
+            path,
+            format!("accessor {}", a.index()),
+            "data cannot be read",
+        )
+    };
+
+    let pa = prim
+        .get(&Semantic::Positions)
+        .ok_or_else(|| err(path, element, "no POSITION attribute"))?;
+    check_type(path, &pa, "POSITION", &[Dimensions::Vec3], &[DataType::F32])?;
+    let positions: Vec<Vec3> = reader
+        .read_positions()
+        .ok_or_else(|| missing(&pa))?
+        .map(Vec3::from)
+        .collect();
+    if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+        return Err(err(
+            path,
+            format!("accessor {}", pa.index()),
+            format!("position {i} is not finite"),
+        ));
+    }
+    let n = positions.len();
+    let same_len = |a: &gltf::Accessor<'_>, len: usize, what: &str| {
+        if len == n {
+            Ok(())
+        } else {
+            Err(err(
+                path,
+                format!("accessor {}", a.index()),
+                format!("{len} {what} for {n} positions"),
+            ))
+        }
+    };
+
+    let mut mesh = Mesh::new(positions);
+    if let Some(a) = prim.get(&Semantic::Normals) {
+        check_type(path, &a, "NORMAL", &[Dimensions::Vec3], &[DataType::F32])?;
+        let v: Vec<Vec3> = reader
+            .read_normals()
+            .ok_or_else(|| missing(&a))?
+            .map(|n| Vec3::from(n).normalize_or(Vec3::Y))
+            .collect();
+        same_len(&a, v.len(), "normals")?;
+        mesh.normals = Some(v);
+    }
+    if let Some(a) = prim.get(&Semantic::TexCoords(0)) {
+        check_type(
+            path,
+            &a,
+            "TEXCOORD_0",
+            &[Dimensions::Vec2],
+            &[DataType::F32, DataType::U8, DataType::U16],
+        )?;
+        let v: Vec<Vec2> = reader
+            .read_tex_coords(0)
+            .ok_or_else(|| missing(&a))?
+            .into_f32()
+            .map(Vec2::from)
+            .collect();
+        same_len(&a, v.len(), "texture coordinates")?;
+        mesh.uvs = Some(v);
+    }
+    if let Some(a) = prim.get(&Semantic::Colors(0)) {
+        check_type(
+            path,
+            &a,
+            "COLOR_0",
+            &[Dimensions::Vec3, Dimensions::Vec4],
+            &[DataType::F32, DataType::U8, DataType::U16],
+        )?;
+        let v: Vec<Vec4> = reader
+            .read_colors(0)
+            .ok_or_else(|| missing(&a))?
+            .into_rgba_f32()
+            .map(Vec4::from)
+            .collect();
+        same_len(&a, v.len(), "colours")?;
+        mesh.colors = Some(v);
+    }
+
+    let vertex_list: Vec<u32> = if let Some(a) = prim.indices() {
+        check_type(
+            path,
+            &a,
+            "indices",
+            &[Dimensions::Scalar],
+            &[DataType::U8, DataType::U16, DataType::U32],
+        )?;
+        let v: Vec<u32> = reader
+            .read_indices()
+            .ok_or_else(|| missing(&a))?
+            .into_u32()
+            .collect();
+        if let Some(&bad) = v.iter().find(|&&i| i as usize >= n) {
+            return Err(err(
+                path,
+                format!("accessor {}", a.index()),
+                format!("index {bad} out of range ({n} vertices)"),
+            ));
+        }
+        v
+    } else {
+        (0..n as u32).collect()
+    };
+    let v = &vertex_list;
+    match prim.mode() {
+        Mode::Triangles => {
+            for t in v.chunks_exact(3) {
+                mesh.push_face_with_material(t, material);
+            }
+        }
+        // glTF 2.0 section 3.7.2.1: strip triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2}).
+        Mode::TriangleStrip => {
+            for i in 0..v.len().saturating_sub(2) {
+                mesh.push_face_with_material(&[v[i], v[i + 1 + i % 2], v[i + 2 - i % 2]], material);
+            }
+        }
+        // Fan triangle i is (v_{i+1}, v_{i+2}, v_0).
+        Mode::TriangleFan => {
+            for i in 0..v.len().saturating_sub(2) {
+                mesh.push_face_with_material(&[v[i + 1], v[i + 2], v[0]], material);
+            }
+        }
+        _ => {}
+    }
+    if mesh.normals.is_none() {
+        mesh = mesh.with_smooth_normals();
+    }
+    Ok(mesh)
+}
+
+fn wrap(w: gltf::texture::WrappingMode) -> Wrap {
+    match w {
+        gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+        gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+        gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+    }
+}
+
+fn material(
+    path: &Path,
+    dir: &Path,
+    buffers: &[Vec<u8>],
+    m: &gltf::Material<'_>,
+) -> Result<GltfMaterial, MeshError> {
+    let pbr = m.pbr_metallic_roughness();
+    let base_color_texture = match pbr.base_color_texture() {
+        Some(info) => {
+            let tex = info.texture();
+            let sampler = tex.sampler();
+            Some(TextureRef {
+                image: image_source(path, dir, buffers, &tex.source())?,
+                tex_coord: info.tex_coord(),
+                wrap_s: wrap(sampler.wrap_s()),
+                wrap_t: wrap(sampler.wrap_t()),
+            })
+        }
+        None => None,
+    };
+    let strength = m.emissive_strength().unwrap_or(1.0);
+    Ok(GltfMaterial {
+        name: m.name().map(str::to_owned),
+        base_color: pbr.base_color_factor(),
+        base_color_texture,
+        metallic: pbr.metallic_factor(),
+        roughness: pbr.roughness_factor(),
+        emissive: m.emissive_factor().map(|e| e * strength),
+        alpha_mode: match m.alpha_mode() {
+            gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+            gltf::material::AlphaMode::Mask => AlphaMode::Mask,
+            gltf::material::AlphaMode::Blend => AlphaMode::Blend,
+        },
+        alpha_cutoff: m.alpha_cutoff().unwrap_or(0.5),
+        double_sided: m.double_sided(),
+    })
+}
+
+fn image_source(
+    path: &Path,
+    dir: &Path,
+    buffers: &[Vec<u8>],
+    img: &gltf::Image<'_>,
+) -> Result<ImageSource, MeshError> {
+    let element = format!("image {}", img.index());
+    match img.source() {
+        gltf::image::Source::Uri { uri, mime_type } => {
+            if let Some(rest) = uri.strip_prefix("data:") {
+                let (data, mime) = decode_data_uri(rest).map_err(|m| err(path, &element, m))?;
+                Ok(ImageSource::Bytes {
+                    data,
+                    mime: mime.or_else(|| mime_type.map(str::to_owned)),
+                })
+            } else {
+                Ok(ImageSource::Path(
+                    dir.join(PathBuf::from(percent_decode(uri))),
+                ))
+            }
+        }
+        gltf::image::Source::View { view, mime_type } => {
+            let data = buffers
+                .get(view.buffer().index())
+                .and_then(|b| b.get(view.offset()..view.offset().checked_add(view.length())?))
+                .ok_or_else(|| {
+                    err(
+                        path,
+                        &element,
+                        format!("buffer view {} is out of its buffer", view.index()),
+                    )
+                })?;
+            Ok(ImageSource::Bytes {
+                data: data.to_vec(),
+                mime: Some(mime_type.to_owned()),
+            })
+        }
+    }
+}

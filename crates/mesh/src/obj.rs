@@ -1,0 +1,341 @@
+//! Wavefront OBJ/MTL loading through `tobj`.
+
+use std::io::Cursor;
+use std::path::{Path, PathBuf};
+
+use glam::{Vec2, Vec3, Vec4};
+
+use crate::model::read_file;
+use crate::{LoadOptions, Mesh, MeshError, Model, ModelMaterial, MtlMaterial};
+
+/// Loads an OBJ file and its MTL libraries.
+///
+/// Polygons are kept whole (tobj with `single_index`, no triangulation); points and lines are
+/// skipped. Each `usemtl` group's faces carry that material's index into [`Model::materials`].
+/// Negative (relative) indices and CRLF line ends are handled by tobj.
+///
+/// A missing MTL file is not an error: the geometry is kept and faces without a known material
+/// (also after `usemtl` of an unknown name) point at a trailing [`MtlMaterial`] named `"default"`
+/// whose fields are all `None`, so the scene applies its own defaults. A malformed MTL file is an
+/// error. Texture coordinates or normals given for only some corners are dropped (noted in
+/// [`Model::notes`]). `max_triangles` is checked after parsing, before the mesh is built.
+pub fn load_obj(path: &Path, options: &LoadOptions) -> Result<Model, MeshError> {
+    let bytes = read_file(path)?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let tobj_options = tobj::LoadOptions {
+        single_index: true,
+        triangulate: false,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    // MTL files that exist but do not parse (missing ones are not an error).
+    let bad_mtl: std::cell::RefCell<Vec<PathBuf>> = std::cell::RefCell::new(Vec::new());
+    let result = tobj::load_obj_buf(&mut Cursor::new(&bytes), &tobj_options, |mtl| {
+        let full = dir.join(mtl);
+        match std::fs::read(&full) {
+            Ok(data) => tobj::load_mtl_buf(&mut Cursor::new(data)).inspect_err(|_| {
+                bad_mtl.borrow_mut().push(full.clone());
+            }),
+            Err(_) => Err(tobj::LoadError::OpenFileFailed),
+        }
+    });
+    let (models, materials) = result.map_err(|e| obj_error(path, &bytes, e))?;
+    let mut notes = Vec::new();
+    let tobj_materials = match materials {
+        Ok(m) => m,
+        Err(e) => {
+            if let Some(bad) = bad_mtl.borrow().first() {
+                return Err(MeshError::Obj {
+                    path: bad.clone(),
+                    line: None,
+                    message: e.to_string(),
+                });
+            }
+            notes.push("MTL library not found: faces use the default material".to_owned());
+            Vec::new()
+        }
+    };
+
+    let triangles: usize = models
+        .iter()
+        .map(|m| {
+            if m.mesh.face_arities.is_empty() {
+                m.mesh.indices.len() / 3
+            } else {
+                m.mesh
+                    .face_arities
+                    .iter()
+                    .map(|&a| a.saturating_sub(2) as usize)
+                    .sum()
+            }
+        })
+        .sum();
+    if triangles > options.max_triangles {
+        return Err(MeshError::TooManyTriangles {
+            path: path.to_path_buf(),
+            count: triangles,
+            limit: options.max_triangles,
+        });
+    }
+
+    let mut materials: Vec<ModelMaterial> = tobj_materials
+        .iter()
+        .map(|m| ModelMaterial::Mtl(mtl_material(m, &dir)))
+        .collect();
+    let default_id = materials.len() as u32;
+    let mut need_default = false;
+
+    let vertex_total: usize = models.iter().map(|m| m.mesh.positions.len() / 3).sum();
+    let index_total: usize = models.iter().map(|m| m.mesh.indices.len()).sum();
+    let mut positions = Vec::with_capacity(vertex_total);
+    let mut normals = Vec::with_capacity(vertex_total);
+    let mut uvs = Vec::with_capacity(vertex_total);
+    let mut colors = Vec::with_capacity(vertex_total);
+    let (mut all_normals, mut all_uvs, mut any_colors, mut all_colors) = (true, true, false, true);
+    let mut indices = Vec::with_capacity(index_total);
+    let mut offsets = Vec::with_capacity(index_total / 3 + 1);
+    let mut face_materials = Vec::new();
+    offsets.push(0u32);
+
+    for m in &models {
+        let t = &m.mesh;
+        let base = positions.len() as u32;
+        let n = t.positions.len() / 3;
+        positions.extend(
+            t.positions
+                .chunks_exact(3)
+                .map(|p| Vec3::new(p[0], p[1], p[2])),
+        );
+        if t.normals.len() == n * 3 {
+            normals.extend(
+                t.normals
+                    .chunks_exact(3)
+                    .map(|p| Vec3::new(p[0], p[1], p[2])),
+            );
+        } else {
+            all_normals = false;
+        }
+        if t.texcoords.len() == n * 2 {
+            uvs.extend(t.texcoords.chunks_exact(2).map(|p| Vec2::new(p[0], p[1])));
+        } else {
+            all_uvs = false;
+        }
+        if t.vertex_color.len() == n * 3 {
+            any_colors = true;
+            colors.extend(
+                t.vertex_color
+                    .chunks_exact(3)
+                    .map(|c| Vec4::new(c[0], c[1], c[2], 1.0)),
+            );
+        } else {
+            all_colors = false;
+            colors.resize(positions.len(), Vec4::ONE);
+        }
+        let material = match t.material_id {
+            Some(id) if id < tobj_materials.len() => id as u32,
+            _ => {
+                need_default = true;
+                default_id
+            }
+        };
+        indices.extend(t.indices.iter().map(|&i| i + base));
+        let mut at = *offsets.last().unwrap_or(&0);
+        if t.face_arities.is_empty() {
+            for _ in 0..t.indices.len() / 3 {
+                at += 3;
+                offsets.push(at);
+                face_materials.push(material);
+            }
+        } else {
+            for &a in &t.face_arities {
+                at += a;
+                offsets.push(at);
+                face_materials.push(material);
+            }
+        }
+    }
+    if need_default {
+        materials.push(ModelMaterial::Mtl(MtlMaterial {
+            name: "default".to_owned(),
+            ..MtlMaterial::default()
+        }));
+    }
+    let mut mesh =
+        Mesh::from_raw_parts(positions, indices, offsets, face_materials).map_err(|e| {
+            MeshError::InFile {
+                path: path.to_path_buf(),
+                source: Box::new(e),
+            }
+        })?;
+    let some_normals = models.iter().any(|m| !m.mesh.normals.is_empty());
+    let some_uvs = models.iter().any(|m| !m.mesh.texcoords.is_empty());
+    if all_normals && some_normals {
+        mesh.normals = Some(normals);
+    } else if some_normals {
+        notes.push("normals given for only some corners: dropped".to_owned());
+    }
+    if all_uvs && some_uvs {
+        mesh.uvs = Some(uvs);
+    } else if some_uvs {
+        notes.push("texture coordinates given for only some corners: dropped".to_owned());
+    }
+    if any_colors {
+        if !all_colors {
+            notes.push(
+                "vertex colours given for only some vertices: the others are white".to_owned(),
+            );
+        }
+        mesh.colors = Some(colors);
+    }
+    mesh.validate().map_err(|e| MeshError::InFile {
+        path: path.to_path_buf(),
+        source: Box::new(e),
+    })?;
+    Ok(Model {
+        mesh,
+        materials,
+        cameras: Vec::new(),
+        lights: Vec::new(),
+        notes,
+    })
+}
+
+/// The MTL fields the scene uses; `map_Kd` options (`-s 1 1 1 file.png`) are skipped.
+fn mtl_material(m: &tobj::Material, dir: &Path) -> MtlMaterial {
+    MtlMaterial {
+        name: m.name.clone(),
+        ka: m.ambient,
+        kd: m.diffuse,
+        ks: m.specular,
+        ke: m.emissive,
+        ns: m.shininess,
+        d: m.dissolve,
+        illum: m.illumination_model,
+        map_kd: m
+            .diffuse_texture
+            .as_deref()
+            .and_then(texture_file)
+            .map(|f| dir.join(f)),
+    }
+}
+
+/// The file name of a texture statement: the last word when options precede it.
+fn texture_file(s: &str) -> Option<&str> {
+    let s = s.trim();
+    if s.starts_with('-') {
+        s.split_whitespace().last()
+    } else {
+        Some(s).filter(|s| !s.is_empty())
+    }
+}
+
+/// Turns a tobj error into one that names the file and, where it can be found, the line.
+///
+/// tobj reports no positions, so the line is found by scanning the text again (error path only).
+fn obj_error(path: &Path, bytes: &[u8], e: tobj::LoadError) -> MeshError {
+    use tobj::LoadError as L;
+    let text = String::from_utf8_lossy(bytes);
+    let mk = |line: Option<usize>, message: String| MeshError::Obj {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let keyword = match e {
+        L::PositionParseError | L::ScalingByZeroError | L::ColorParseError => Some("v"),
+        L::NormalParseError => Some("vn"),
+        L::TexcoordParseError => Some("vt"),
+        L::FaceParseError | L::InvalidPolygon => Some("f"),
+        L::FaceVertexOutOfBounds
+        | L::FaceTexCoordOutOfBounds
+        | L::FaceNormalOutOfBounds
+        | L::FaceColorOutOfBounds => {
+            if let Some((line, msg)) = find_bad_index(&text) {
+                return mk(Some(line), msg);
+            }
+            None
+        }
+        _ => None,
+    };
+    if let Some(kw) = keyword
+        && let Some(line) = find_bad_record(&text, kw)
+    {
+        return mk(Some(line), e.to_string());
+    }
+    mk(None, e.to_string())
+}
+
+/// The first line starting with `kw` whose fields do not parse (1-based).
+fn find_bad_record(text: &str, kw: &str) -> Option<usize> {
+    for (ln, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        if words.next() != Some(kw) {
+            continue;
+        }
+        let rest: Vec<&str> = words.collect();
+        let ok = if kw == "f" {
+            rest.len() >= 3
+                && rest.iter().all(|w| {
+                    w.split('/')
+                        .all(|p| p.is_empty() || p.parse::<i64>().is_ok_and(|i| i != 0))
+                })
+        } else {
+            let need = if kw == "vt" { 1 } else { 3 };
+            rest.len() >= need && rest.iter().all(|w| w.parse::<f32>().is_ok())
+        };
+        if !ok {
+            return Some(ln + 1);
+        }
+    }
+    None
+}
+
+/// The first face whose position, texture or normal index is 0 or out of range: (line, message).
+fn find_bad_index(text: &str) -> Option<(usize, String)> {
+    let (mut tv, mut tt, mut tn) = (0i64, 0i64, 0i64);
+    for line in text.lines() {
+        match line.split_whitespace().next() {
+            Some("v") => tv += 1,
+            Some("vt") => tt += 1,
+            Some("vn") => tn += 1,
+            _ => {}
+        }
+    }
+    let (mut cv, mut ct, mut cn) = (0i64, 0i64, 0i64);
+    let mut face = 0usize;
+    for (ln, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => cv += 1,
+            Some("vt") => ct += 1,
+            Some("vn") => cn += 1,
+            Some("f") => {
+                for w in words {
+                    for (k, part) in w.split('/').enumerate().take(3) {
+                        let Ok(i) = part.parse::<i64>() else { continue };
+                        let (so_far, total, what) = match k {
+                            0 => (cv, tv, "vertices"),
+                            1 => (ct, tt, "texture coordinates"),
+                            _ => (cn, tn, "normals"),
+                        };
+                        // Positive indices may refer forward (tobj resolves them at the end);
+                        // negative ones count back from this line.
+                        let ok = if i > 0 {
+                            i <= total
+                        } else {
+                            i < 0 && so_far + i >= 0
+                        };
+                        if !ok {
+                            return Some((
+                                ln + 1,
+                                format!("face {face}: index {i} out of range ({total} {what})"),
+                            ));
+                        }
+                    }
+                }
+                face += 1;
+            }
+            _ => {}
+        }
+    }
+    None
+}
