@@ -360,7 +360,8 @@ impl PathScene {
     }
 
     /// Next-event estimation: `sum_l f(L, V) cos theta Il_eff vis`, where `f cos theta` is
-    /// [`Self::reflectance`] and `Il_eff = att spot Il` is the light's [`Light::incidence`].
+    /// `reflectance` and `Il_eff = att spot Il` is the light's
+    /// [`illum_lighting::Light::incidence`].
     #[inline]
     fn direct(
         &self,
