@@ -1,0 +1,335 @@
+//! Display transform: exposure, tone map, sRGB transfer function, 8-bit quantisation.
+
+use std::sync::LazyLock;
+
+use crate::Image;
+
+/// How values above 1 are brought into the displayable range [0, 1].
+///
+/// Each operator works per channel (not on luminance), so hues of bright colours shift towards
+/// white as in film; all of them map NaN and negative values to 0 and +inf to 1.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ToneMap {
+    /// `min(max(x, 0), 1)`: exact below 1, hard clip above.
+    #[default]
+    Clamp,
+    /// Reinhard et al. 2002, the global operator `x / (1 + x)`.
+    Reinhard,
+    /// Narkowicz 2015, the fitted ACES filmic curve
+    /// `x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14)`, clamped to [0, 1].
+    Aces,
+}
+
+/// How linear values become display values: exposure (stops, 2^exposure), tone map, sRGB, 8 bits.
+///
+/// The default is exposure 0, [`ToneMap::Clamp`], no alpha channel.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Display {
+    /// Exposure in stops: every linear value is multiplied by `2^exposure` before tone mapping.
+    pub exposure: f32,
+    /// The tone map applied after exposure.
+    pub tone_map: ToneMap,
+    /// Write the coverage channel as alpha (PNG only; JPEG has none). Alpha is linear, never sRGB encoded.
+    pub alpha: bool,
+}
+
+/// The sRGB transfer function (IEC 61966-2-1), linear to encoded:
+/// `V = 12.92 L` for `L <= 0.0031308`, else `V = 1.055 L^(1/2.4) - 0.055`.
+///
+/// Not clamped: values above 1 continue the curve, negative values the linear segment; NaN stays NaN.
+#[inline]
+#[must_use]
+pub fn srgb_encode(linear: f32) -> f32 {
+    if linear <= 0.003_130_8 {
+        12.92 * linear
+    } else {
+        1.055 * linear.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// The inverse sRGB transfer function (IEC 61966-2-1), encoded to linear:
+/// `L = V / 12.92` for `V <= 0.04045`, else `L = ((V + 0.055) / 1.055)^2.4`.
+///
+/// Not clamped, like [`srgb_encode`].
+#[inline]
+#[must_use]
+pub fn srgb_decode(encoded: f32) -> f32 {
+    if encoded <= 0.040_45 {
+        encoded / 12.92
+    } else {
+        ((encoded + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// [`srgb_decode`] in `f64`, for the quantisation thresholds.
+fn srgb_decode_f64(encoded: f64) -> f64 {
+    if encoded <= 0.040_45 {
+        encoded / 12.92
+    } else {
+        ((encoded + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// `THRESHOLDS[k]` = the linear value whose sRGB encoding is `(k + 0.5) / 255`, the rounding boundary
+/// between 8-bit codes `k` and `k + 1`.
+static THRESHOLDS: LazyLock<[f64; 255]> =
+    LazyLock::new(|| std::array::from_fn(|k| srgb_decode_f64((k as f64 + 0.5) / 255.0)));
+
+/// Linear value to an 8-bit sRGB code: `round(255 * srgb_encode(min(max(L, 0), 1)))`, so 0.5 gives 188.
+///
+/// Computed exactly, without `powf`: since the encoding is monotonic, the code is the number of
+/// rounding boundaries (decoded to linear once, in `f64`) at or below `L`. Halves round up.
+/// NaN gives 0, +inf gives 255.
+#[inline]
+#[must_use]
+pub fn linear_to_srgb8(linear: f32) -> u8 {
+    let x = f64::from(linear);
+    // NaN compares false everywhere, giving 0.
+    THRESHOLDS.partition_point(|&t| t <= x) as u8
+}
+
+/// The tone map `map` applied to one linear value; the result is in [0, 1] for every input.
+///
+/// - `Clamp`: `min(max(x, 0), 1)`.
+/// - `Reinhard`: `x / (1 + x)` on `max(x, 0)`; +inf gives 1 (the limit), not inf/inf.
+/// - `Aces`: `x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14)` on `max(x, 0)`, clamped to 1 (the fit
+///   exceeds 1 above x ~ 7.2, its limit is 2.51 / 2.43). Inputs are capped at 64 first, where the curve
+///   is already clamped, so `x^2` cannot overflow. Narkowicz fitted the curve for input pre-exposed
+///   by 0.6; set [`Display::exposure`] to `log2(0.6)` to match the ACES reference.
+///
+/// NaN gives 0 (`f32::max` ignores NaN). Rational maps are evaluated in `f64` so that rounding cannot
+/// break monotonicity.
+#[inline]
+#[must_use]
+pub fn tone_map(value: f32, map: ToneMap) -> f32 {
+    let x = value.max(0.0);
+    match map {
+        ToneMap::Clamp => x.min(1.0),
+        ToneMap::Reinhard => {
+            if x == f32::INFINITY {
+                return 1.0;
+            }
+            let x = f64::from(x);
+            (x / (1.0 + x)) as f32
+        }
+        ToneMap::Aces => {
+            let x = f64::from(x.min(64.0));
+            let y = x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14);
+            y.min(1.0) as f32
+        }
+    }
+}
+
+/// One linear colour channel to its 8-bit display code under `display`, with the exposure factor
+/// `scale = 2^exposure` precomputed.
+#[inline]
+fn display_channel(value: f32, scale: f32, map: ToneMap) -> u8 {
+    linear_to_srgb8(tone_map(value * scale, map))
+}
+
+/// Linear coverage to 8 bits: `round(255 min(max(a, 0), 1))`, NaN gives 0.
+#[inline]
+fn alpha8(a: f32) -> u8 {
+    // `as` saturates and maps NaN to 0.
+    (a.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+}
+
+/// The image as 8-bit sRGB, `channels` = 3 (RGB) or 4 (RGBA) per pixel.
+pub(crate) fn to_8bit(image: &Image, display: Display, channels: usize) -> Vec<u8> {
+    debug_assert!(channels == 3 || channels == 4);
+    let scale = display.exposure.exp2();
+    let map = display.tone_map;
+    let mut out = vec![0u8; image.pixels().len() * channels];
+    for (dst, px) in out.chunks_exact_mut(channels).zip(image.pixels()) {
+        dst[0] = display_channel(px[0], scale, map);
+        dst[1] = display_channel(px[1], scale, map);
+        dst[2] = display_channel(px[2], scale, map);
+        if channels == 4 {
+            dst[3] = if display.alpha { alpha8(px[3]) } else { 255 };
+        }
+    }
+    out
+}
+
+/// The image as 8-bit sRGB RGBA bytes (`width * height * 4`, row 0 first) for display or encoding.
+///
+/// Each colour channel goes through exposure (`x 2^exposure`), [`tone_map`] and
+/// [`linear_to_srgb8`]. Alpha is the coverage quantised linearly when `display.alpha`, else 255.
+#[must_use]
+pub fn to_rgba8(image: &Image, display: &Display) -> Vec<u8> {
+    to_8bit(image, *display, 4)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Reference: the textbook formula in `f64`.
+    fn reference_srgb8(linear: f32) -> f64 {
+        let l = f64::from(linear.clamp(0.0, 1.0));
+        let v = if l <= 0.003_130_8 {
+            12.92 * l
+        } else {
+            1.055 * l.powf(1.0 / 2.4) - 0.055
+        };
+        255.0 * v
+    }
+
+    #[test]
+    fn known_srgb_codes() {
+        assert_eq!(linear_to_srgb8(0.5), 188);
+        assert_eq!(linear_to_srgb8(0.0), 0);
+        assert_eq!(linear_to_srgb8(1.0), 255);
+        assert_eq!(linear_to_srgb8(0.18), 118); // 255 * 0.4614 = 117.66
+        assert_eq!(linear_to_srgb8(0.002), 7); // linear segment: 255 * 12.92 * 0.002 = 6.59
+        assert_eq!(linear_to_srgb8(-3.0), 0);
+        assert_eq!(linear_to_srgb8(7.0), 255);
+        assert_eq!(linear_to_srgb8(f32::NAN), 0);
+        assert_eq!(linear_to_srgb8(f32::INFINITY), 255);
+        assert_eq!(linear_to_srgb8(f32::NEG_INFINITY), 0);
+    }
+
+    #[test]
+    fn every_code_survives_decode_then_encode() {
+        for code in 0..=255u8 {
+            assert_eq!(linear_to_srgb8(srgb_decode(f32::from(code) / 255.0)), code);
+        }
+    }
+
+    #[test]
+    fn srgb_codes_match_formula_everywhere() {
+        for i in 0..=100_000 {
+            let l = i as f32 / 100_000.0;
+            let r = reference_srgb8(l);
+            let code = linear_to_srgb8(l);
+            // Away from a rounding boundary the code must be the rounded formula exactly.
+            if (r - r.floor() - 0.5).abs() > 1e-6 {
+                assert_eq!(code, r.round() as u8, "linear {l}");
+            } else {
+                assert!((f64::from(code) - r).abs() <= 0.5 + 1e-6, "linear {l}");
+            }
+        }
+    }
+
+    #[test]
+    fn srgb_encode_decode_known_values_and_inverse() {
+        assert!((srgb_encode(0.5) - 0.735_357).abs() < 1e-5);
+        assert_eq!(srgb_encode(0.0), 0.0);
+        assert!((srgb_encode(1.0) - 1.0).abs() < 1e-6);
+        assert!((srgb_decode(0.5) - 0.214_041).abs() < 1e-5);
+        assert!((srgb_decode(0.02) - 0.02 / 12.92).abs() < 1e-9);
+        for i in 0..=1000 {
+            let l = i as f32 / 1000.0;
+            assert!((srgb_decode(srgb_encode(l)) - l).abs() < 1e-5, "linear {l}");
+        }
+        // Both segments meet at the breakpoint (continuity of the standard's curve).
+        let below = 12.92 * 0.003_130_8_f32;
+        let above = 1.055 * 0.003_130_8_f32.powf(1.0 / 2.4) - 0.055;
+        assert!((below - above).abs() < 1e-6);
+    }
+
+    #[test]
+    fn tone_maps_known_values() {
+        assert_eq!(tone_map(0.25, ToneMap::Clamp), 0.25);
+        assert_eq!(tone_map(3.0, ToneMap::Clamp), 1.0);
+        assert_eq!(tone_map(-1.0, ToneMap::Clamp), 0.0);
+        assert_eq!(tone_map(1.0, ToneMap::Reinhard), 0.5);
+        assert_eq!(tone_map(3.0, ToneMap::Reinhard), 0.75);
+        // ACES at 1: 2.54 / 3.16.
+        assert!((tone_map(1.0, ToneMap::Aces) - 2.54 / 3.16).abs() < 1e-6);
+        assert_eq!(tone_map(0.0, ToneMap::Aces), 0.0);
+        assert_eq!(tone_map(10.0, ToneMap::Aces), 1.0);
+        for map in [ToneMap::Clamp, ToneMap::Reinhard, ToneMap::Aces] {
+            assert_eq!(tone_map(f32::NAN, map), 0.0, "{map:?}");
+            assert_eq!(tone_map(f32::INFINITY, map), 1.0, "{map:?}");
+            assert_eq!(tone_map(f32::NEG_INFINITY, map), 0.0, "{map:?}");
+            assert_eq!(tone_map(f32::MAX, map), 1.0, "{map:?}");
+        }
+    }
+
+    #[test]
+    fn exposure_plus_one_of_a_quarter_equals_half() {
+        let image = Image::filled(1, 1, [0.25, 0.25, 0.25, 1.0]);
+        let bright = Display {
+            exposure: 1.0,
+            ..Display::default()
+        };
+        assert_eq!(to_rgba8(&image, &bright), [188, 188, 188, 255]);
+        let dark = Display {
+            exposure: -1.0,
+            ..Display::default()
+        };
+        let half = Image::filled(1, 1, [1.0, 1.0, 1.0, 1.0]);
+        assert_eq!(to_rgba8(&half, &dark), [188, 188, 188, 255]);
+    }
+
+    #[test]
+    fn to_rgba8_alpha_only_on_request_and_never_panics_on_non_finite() {
+        let image = Image::from_pixels(
+            2,
+            1,
+            vec![
+                [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.5],
+                [0.5, 0.0, 1.0, f32::NAN],
+            ],
+        )
+        .unwrap();
+        let opaque = to_rgba8(&image, &Display::default());
+        assert_eq!(opaque, [0, 255, 0, 255, 188, 0, 255, 255]);
+        let with_alpha = Display {
+            alpha: true,
+            ..Display::default()
+        };
+        // 0.5 * 255 + 0.5 = 128.0 -> 128; NaN coverage -> 0.
+        assert_eq!(
+            to_rgba8(&image, &with_alpha),
+            [0, 255, 0, 128, 188, 0, 255, 0]
+        );
+    }
+
+    fn any_map() -> impl Strategy<Value = ToneMap> {
+        prop_oneof![
+            Just(ToneMap::Clamp),
+            Just(ToneMap::Reinhard),
+            Just(ToneMap::Aces)
+        ]
+    }
+
+    proptest! {
+        #[test]
+        fn tone_maps_are_monotonic_and_bounded(
+            map in any_map(),
+            a in -10.0f32..1.0e6,
+            b in -10.0f32..1.0e6,
+        ) {
+            let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+            let (tl, th) = (tone_map(lo, map), tone_map(hi, map));
+            prop_assert!((0.0..=1.0).contains(&tl));
+            prop_assert!((0.0..=1.0).contains(&th));
+            prop_assert!(tl <= th, "{map:?}: f({lo}) = {tl} > f({hi}) = {th}");
+        }
+
+        #[test]
+        fn tone_maps_are_monotonic_for_close_values(
+            map in any_map(),
+            a in 0.0f32..16.0,
+            ulps in 1u32..64,
+        ) {
+            let b = f32::from_bits(a.to_bits() + ulps);
+            prop_assert!(tone_map(a, map) <= tone_map(b, map));
+        }
+
+        #[test]
+        fn tone_maps_bounded_for_any_bits(map in any_map(), bits in any::<u32>()) {
+            let t = tone_map(f32::from_bits(bits), map);
+            prop_assert!((0.0..=1.0).contains(&t));
+        }
+
+        #[test]
+        fn srgb8_is_monotonic(a in -1.0f32..2.0, b in -1.0f32..2.0) {
+            let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+            prop_assert!(linear_to_srgb8(lo) <= linear_to_srgb8(hi));
+        }
+    }
+}
