@@ -1,1 +1,302 @@
-fn main() {}
+//! `illum`: render TOML scenes and glTF / OBJ models to PNG, JPEG and OpenEXR from the command line.
+//!
+//! ```text
+//! illum render SCENE.toml|MODEL.(obj|gltf|glb) -o OUT.png [-o OUT.exr ...] [flags]
+//! illum info SCENE|MODEL
+//! illum bench SCENE.toml [--frames N] [--threads T]
+//! ```
+//!
+//! Errors are one line on stderr, `illum: <file>:<line>:<col>: message`; the exit code is 2 for bad
+//! usage or input, 1 for I/O failures, 130 after SIGINT. No output file is left behind on failure.
+
+mod args;
+mod error;
+mod interrupt;
+mod output;
+mod progress;
+
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use clap::Parser;
+use illum_image::{Display, ExrPrecision, OutputOptions, ToneMap};
+use illum_raster::Renderer;
+use illum_scene::{
+    Interpolation, ModelOptions, Overrides, Prepared, Scene, ShadingMode, SpecularModel, UpAxis,
+};
+
+use crate::args::{
+    BenchArgs, Cli, Command, FrameArgs, InfoArgs, InterpolationArg, MAX_SIDE, ModelArgs,
+    RenderArgs, ShadingArg, SpecularArg, ToneMapArg, UpArg,
+};
+use crate::error::{CliError, one_line};
+use crate::progress::Progress;
+
+/// Most samples a frame may hold (width x height x samples^2), so a typo cannot exhaust memory.
+const MAX_SAMPLES: u64 = 1 << 28;
+
+fn main() -> ExitCode {
+    install_panic_hook();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // clap prints usage errors (exit 2) and --help / --version (exit 0) itself.
+        Err(e) => e.exit(),
+    };
+    let result = match cli.command {
+        Command::Render(a) => render(&a),
+        Command::Info(a) => info(&a),
+        Command::Bench(a) => bench(&a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("illum: {}", one_line(&e.to_string()));
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}
+
+/// A last resort: a panic prints one line (no backtrace, no "panicked at") and exits 101.
+fn install_panic_hook() {
+    std::panic::set_hook(Box::new(|info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| (*s).to_owned())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown".to_owned());
+        let place = info
+            .location()
+            .map(|l| format!(" ({}:{})", l.file(), l.line()))
+            .unwrap_or_default();
+        eprintln!(
+            "illum: internal error: {}{place}; please report it",
+            one_line(&message)
+        );
+        std::process::exit(101);
+    }));
+}
+
+/// `illum render`.
+fn render(a: &RenderArgs) -> Result<(), CliError> {
+    // Bad output paths fail before any loading or rendering.
+    let outputs = output::plan(&a.outputs)?;
+    interrupt::install();
+    let options = OutputOptions {
+        display: Display {
+            exposure: a.exposure,
+            tone_map: match a.tone_map {
+                ToneMapArg::Clamp => ToneMap::Clamp,
+                ToneMapArg::Reinhard => ToneMap::Reinhard,
+                ToneMapArg::Aces => ToneMap::Aces,
+            },
+            alpha: a.alpha,
+        },
+        exr: if a.half {
+            ExrPrecision::F16
+        } else {
+            ExrPrecision::F32
+        },
+        jpeg_quality: 0,
+    };
+    let start = Instant::now();
+    let (image, triangles) = with_threads(a.threads, || {
+        let scene = load(&a.input, &a.model, &a.frame)?;
+        let progress = Progress::start(format!("rendering {}", a.input.display()));
+        let prepared = Prepared::new(&scene)?;
+        let mut renderer = Renderer::new();
+        let image = prepared.render(&mut renderer)?;
+        progress.finish();
+        Ok((image, prepared.triangle_count()))
+    })?;
+    let elapsed = start.elapsed();
+    output::write_all(&outputs, &image, &options)?;
+    let names: Vec<String> = outputs
+        .iter()
+        .map(|o| o.path.display().to_string())
+        .collect();
+    println!(
+        "{}: {}x{}, {triangles} triangles, {:.1} ms",
+        names.join(", "),
+        image.width(),
+        image.height(),
+        millis(elapsed)
+    );
+    Ok(())
+}
+
+/// `illum info`.
+fn info(a: &InfoArgs) -> Result<(), CliError> {
+    let scene = load(&a.input, &a.model, &FrameArgs::default())?;
+    let prepared = Prepared::new(&scene)?;
+    let info = prepared.info();
+    println!("{}", a.input.display());
+    println!("{info}");
+    Ok(())
+}
+
+/// `illum bench`: prepare once, one warm-up frame, then `frames` timed frames.
+fn bench(a: &BenchArgs) -> Result<(), CliError> {
+    interrupt::install();
+    with_threads(a.threads, || {
+        let scene = load(&a.input, &a.model, &a.frame)?;
+        let prepared = Prepared::new(&scene)?;
+        let mut renderer = Renderer::new();
+        let progress = Progress::start(format!("benchmarking {}", a.input.display()));
+        let first = prepared.render(&mut renderer)?;
+        let pixels = u64::from(first.width()) * u64::from(first.height());
+        drop(first);
+        let mut times = Vec::with_capacity(a.frames as usize);
+        for _ in 0..a.frames {
+            let t = Instant::now();
+            let image = prepared.render(&mut renderer)?;
+            times.push(millis(t.elapsed()));
+            drop(image);
+        }
+        progress.finish();
+        let s = Summary::of(&mut times);
+        println!(
+            "frames={} median_ms={:.3} min_ms={:.3} max_ms={:.3} triangles={} pixels={pixels}",
+            a.frames,
+            s.median,
+            s.min,
+            s.max,
+            prepared.triangle_count()
+        );
+        Ok(())
+    })
+}
+
+/// Loads a scene or model, applies the flags and checks the frame's size.
+fn load(path: &Path, model: &ModelArgs, frame: &FrameArgs) -> Result<Scene, CliError> {
+    let options = ModelOptions {
+        up: match model.up {
+            UpArg::Y => UpAxis::Y,
+            UpArg::Z => UpAxis::Z,
+        },
+        camera: model.camera.clone(),
+    };
+    let mut scene = Scene::load(path, &options)?;
+    scene.apply(&overrides(frame));
+    check_size(
+        path,
+        scene.image.width,
+        scene.image.height,
+        scene.image.samples,
+    )?;
+    Ok(scene)
+}
+
+/// Rejects frames that would exhaust memory: any side above [`MAX_SIDE`], or more than
+/// [`MAX_SAMPLES`] samples in all.
+fn check_size(path: &Path, width: u32, height: u32, samples: u32) -> Result<(), CliError> {
+    let total = u64::from(width) * u64::from(height) * u64::from(samples) * u64::from(samples);
+    if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE || total > MAX_SAMPLES {
+        return Err(CliError::Usage(format!(
+            "{}: image {width}x{height} with {samples}x{samples} samples per pixel is too large \
+             (at most {MAX_SIDE} per side and {MAX_SAMPLES} samples in all)",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+fn overrides(frame: &FrameArgs) -> Overrides {
+    Overrides {
+        width: frame.width,
+        height: frame.height,
+        samples: frame.samples,
+        shading: frame.shading.map(|s| match s {
+            ShadingArg::Flat => ShadingMode::Flat,
+            ShadingArg::Gouraud => ShadingMode::Gouraud,
+            ShadingArg::Phong => ShadingMode::Phong,
+        }),
+        specular: frame.specular.map(|s| match s {
+            SpecularArg::Phong => SpecularModel::Phong,
+            SpecularArg::Blinn => SpecularModel::Blinn,
+        }),
+        interpolation: frame.interpolation.map(|i| match i {
+            InterpolationArg::Screen => Interpolation::Screen,
+            InterpolationArg::Perspective => Interpolation::Perspective,
+        }),
+    }
+}
+
+/// Runs `work` on a pool of `threads` workers, or on rayon's global pool when `None`.
+fn with_threads<T: Send>(
+    threads: Option<u16>,
+    work: impl FnOnce() -> Result<T, CliError> + Send,
+) -> Result<T, CliError> {
+    match threads {
+        None => work(),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(usize::from(n))
+            .build()
+            .map_err(|e| CliError::Threads(format!("cannot start {n} worker threads: {e}")))?
+            .install(work),
+    }
+}
+
+fn millis(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+/// Median, minimum and maximum of a set of frame times.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Summary {
+    median: f64,
+    min: f64,
+    max: f64,
+}
+
+impl Summary {
+    /// The median is the middle value, or the mean of the two middle values of an even count.
+    fn of(times: &mut [f64]) -> Self {
+        times.sort_by(f64::total_cmp);
+        let n = times.len();
+        if n == 0 {
+            return Self {
+                median: 0.0,
+                min: 0.0,
+                max: 0.0,
+            };
+        }
+        let median = if n % 2 == 1 {
+            times[n / 2]
+        } else {
+            0.5 * (times[n / 2 - 1] + times[n / 2])
+        };
+        Self {
+            median,
+            min: times[0],
+            max: times[n - 1],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_of_odd_and_even_counts() {
+        let s = Summary::of(&mut [5.0, 1.0, 3.0]);
+        assert_eq!(s, Summary { median: 3.0, min: 1.0, max: 5.0 });
+        let s = Summary::of(&mut [4.0, 1.0, 3.0, 2.0]);
+        assert_eq!(s, Summary { median: 2.5, min: 1.0, max: 4.0 });
+    }
+
+    #[test]
+    fn size_limits() {
+        let p = Path::new("s.toml");
+        assert!(check_size(p, 640, 480, 4).is_ok());
+        assert!(check_size(p, 16384, 16384, 1).is_ok());
+        assert!(check_size(p, 16384, 16384, 2).is_err());
+        assert!(check_size(p, 32769, 1, 1).is_err());
+        assert!(check_size(p, 0, 10, 1).is_err());
+        let e = check_size(p, 40000, 480, 1).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().starts_with("s.toml: image 40000x480"));
+    }
+}

@@ -1,0 +1,245 @@
+//! The command-line interface: subcommands, flags and their value sets (clap derive).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Largest image side the command line accepts (the same limit as the scene format's).
+pub const MAX_SIDE: u32 = 32_768;
+
+/// illum: a headless CPU renderer for the classical illumination models.
+///
+/// `I = Ka Ia + sum_l att_l spot_l Il (Kd max(N.L,0) + Ks spec)`, flat / Gouraud / Phong shading,
+/// TOML scenes or glTF / OBJ models in, PNG / JPEG / OpenEXR out.
+#[derive(Debug, Parser)]
+#[command(name = "illum", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render a scene (.toml) or a model (.obj, .gltf, .glb) to one or more images.
+    Render(RenderArgs),
+    /// Print what a scene or model holds: triangles, polygons, bounds, materials, lights, cameras.
+    Info(InfoArgs),
+    /// Prepare a scene once, then time repeated frames; prints one `key=value` line.
+    Bench(BenchArgs),
+}
+
+/// `illum render INPUT -o OUT [-o OUT ...]`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The scene (.toml) or model (.obj, .gltf, .glb) to render.
+    pub input: PathBuf,
+    /// Output image; the extension picks the format (png, jpg/jpeg, exr). Repeat for several.
+    #[arg(short = 'o', long = "output", value_name = "OUT", required = true)]
+    pub outputs: Vec<PathBuf>,
+    /// Scene overrides.
+    #[command(flatten)]
+    pub frame: FrameArgs,
+    /// How a model file is framed.
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Exposure in stops for PNG / JPEG (linear values are scaled by 2^exposure); EXR stays linear.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite_f32)]
+    pub exposure: f32,
+    /// Tone map applied before sRGB encoding for PNG / JPEG.
+    #[arg(long = "tone-map", value_enum, default_value_t = ToneMapArg::Clamp)]
+    pub tone_map: ToneMapArg,
+    /// Write EXR outputs as 16-bit half floats instead of 32-bit floats.
+    #[arg(long)]
+    pub half: bool,
+    /// Keep coverage as alpha in PNG outputs (uncovered pixels become transparent).
+    #[arg(long)]
+    pub alpha: bool,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+}
+
+/// `illum info INPUT`.
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// The scene (.toml) or model (.obj, .gltf, .glb) to describe.
+    pub input: PathBuf,
+    /// How a model file is framed.
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+/// `illum bench SCENE [--frames N] [--threads T]`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// The scene (.toml) or model (.obj, .gltf, .glb) to time.
+    pub input: PathBuf,
+    /// Timed frames after one warm-up frame.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub frames: u32,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+    /// Scene overrides.
+    #[command(flatten)]
+    pub frame: FrameArgs,
+    /// How a model file is framed.
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+/// Flags that override the scene file's values; absent flags keep them.
+#[derive(Debug, Args, Clone, Default)]
+pub struct FrameArgs {
+    /// Image width in pixels.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_SIDE)))]
+    pub width: Option<u32>,
+    /// Image height in pixels.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_SIDE)))]
+    pub height: Option<u32>,
+    /// Supersampling per axis (S x S samples per pixel).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub samples: Option<u32>,
+    /// Polygon shading: one colour per polygon, colours interpolated, or normals interpolated.
+    #[arg(long, value_enum)]
+    pub shading: Option<ShadingArg>,
+    /// Specular term: Phong's (R.V)^n or Blinn's (N.H)^n.
+    #[arg(long, value_enum)]
+    pub specular: Option<SpecularArg>,
+    /// Attribute interpolation across a triangle: linear in screen space or perspective-correct.
+    #[arg(long, value_enum)]
+    pub interpolation: Option<InterpolationArg>,
+}
+
+/// Flags for models loaded in place of a scene.
+#[derive(Debug, Args, Clone, Default)]
+pub struct ModelArgs {
+    /// A glTF camera to view a model through, by name or index (default: automatic framing).
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub camera: Option<String>,
+    /// The model's up axis.
+    #[arg(long, value_enum, default_value_t = UpArg::Y)]
+    pub up: UpArg,
+}
+
+/// `--shading`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ShadingArg {
+    /// The model at each polygon's centroid with its face normal.
+    Flat,
+    /// The model at each vertex, colours interpolated (Gouraud 1971).
+    Gouraud,
+    /// Normals interpolated and renormalized, the model per sample (Phong 1975).
+    Phong,
+}
+
+/// `--specular`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SpecularArg {
+    /// `Ks max(R.V, 0)^n`.
+    Phong,
+    /// `Ks max(N.H, 0)^n`.
+    Blinn,
+}
+
+/// `--interpolation`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum InterpolationArg {
+    /// Linear in window x and y.
+    Screen,
+    /// attribute/w and 1/w interpolated.
+    Perspective,
+}
+
+/// `--tone-map`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ToneMapArg {
+    /// Clamp to [0, 1].
+    Clamp,
+    /// `x / (1 + x)`.
+    Reinhard,
+    /// The ACES filmic curve.
+    Aces,
+}
+
+/// `--up`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ValueEnum)]
+pub enum UpArg {
+    /// +Y is up (glTF's convention).
+    #[default]
+    Y,
+    /// +Z is up (many CAD and OBJ exports).
+    Z,
+}
+
+/// Parses a finite `f32` (clap's own parser accepts `nan` and `inf`).
+fn finite_f32(text: &str) -> Result<f32, String> {
+    let value: f32 = text
+        .parse()
+        .map_err(|_| format!("{text:?} is not a number"))?;
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(format!("{text:?} is not a finite number"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn interface_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn render_flags_parse() {
+        let cli = Cli::try_parse_from([
+            "illum", "render", "s.toml", "-o", "a.png", "-o", "b.exr", "--width", "64",
+            "--shading", "gouraud", "--exposure", "-1.5", "--tone-map", "aces", "--half",
+            "--threads", "2", "--up", "z", "--camera", "1",
+        ])
+        .unwrap();
+        let Command::Render(r) = cli.command else {
+            panic!("not render")
+        };
+        assert_eq!(r.outputs.len(), 2);
+        assert_eq!(r.frame.width, Some(64));
+        assert_eq!(r.frame.shading, Some(ShadingArg::Gouraud));
+        assert_eq!(r.exposure, -1.5);
+        assert_eq!(r.tone_map, ToneMapArg::Aces);
+        assert!(r.half);
+        assert_eq!(r.threads, Some(2));
+        assert_eq!(r.model.up, UpArg::Z);
+        assert_eq!(r.model.camera.as_deref(), Some("1"));
+    }
+
+    #[test]
+    fn bad_usage_is_rejected() {
+        for args in [
+            &["illum", "render", "s.toml"][..],
+            &["illum", "render", "s.toml", "-o", "a.png", "--width", "0"],
+            &["illum", "render", "s.toml", "-o", "a.png", "--shading", "gourad"],
+            &["illum", "render", "s.toml", "-o", "a.png", "--exposure", "nan"],
+            &["illum", "render", "s.toml", "-o", "a.png", "--threads", "0"],
+            &["illum", "bench", "s.toml", "--frames", "0"],
+        ] {
+            let err = Cli::try_parse_from(args).unwrap_err();
+            assert_eq!(err.exit_code(), 2, "{args:?}");
+        }
+    }
+
+    #[test]
+    fn bench_defaults_to_twenty_frames() {
+        let cli = Cli::try_parse_from(["illum", "bench", "s.toml"]).unwrap();
+        let Command::Bench(b) = cli.command else {
+            panic!("not bench")
+        };
+        assert_eq!(b.frames, 20);
+        assert_eq!(b.threads, None);
+    }
+}
