@@ -1,1 +1,328 @@
-//! TODO
+//! A parallel, binned scanline rasterizer with a z-buffer and flat, Gouraud and Phong shading.
+//!
+//! The input is plain slices (world-space positions, normals, triangles or polygons, per-face
+//! data and materials); the output is a [`Framebuffer`] of linear RGB plus coverage. The
+//! illumination model is [`illum_lighting::Lighting`].
+//!
+//! # Pipeline
+//! 1. **Geometry** (rayon over vertex chunks): each vertex is transformed once, `clip = VP p`,
+//!    divided by `w` and snapped to a sub-sample fixed-point grid (8 fractional bits); in
+//!    Gouraud mode each vertex is also lit once.
+//! 2. **Setup and binning** (rayon over triangle chunks): back faces and zero-area triangles are
+//!    culled, triangles that cross the near or far plane (or leave the integer guard band) are
+//!    clipped in homogeneous space (Sutherland-Hodgman) and each triangle index is appended to
+//!    the screen tiles its bounding box touches, in submission order.
+//! 3. **Visibility** (rayon over bands of tiles, each tile's buffers in cache): within a tile,
+//!    the scanline algorithm: for each sample row the exact integer span `[Q, R)` from the
+//!    edges, then one vector add per sample for depth and the interpolation weights.
+//!    Each sample keeps the nearest triangle and its perspective barycentrics (deferred).
+//! 4. **Shading and resolve**: each visible sample is shaded once (Phong), or its Gouraud
+//!    vertex colours or flat face colour are interpolated / looked up; samples are averaged
+//!    per pixel, uncovered samples counting as the background; alpha is the coverage.
+//!
+//! Whole polygons ([`Primitives::Polygons`]) take the lecture's path instead: an active edge
+//! table, the even-odd rule, attributes interpolated along the edges to `Q` and `R` and then
+//! across the span (`I_Q = u I_A + (1 - u) I_B`, `I_P = t I_Q + (1 - t) I_R`), shaded as they
+//! are scan-converted.
+//!
+//! # Exactness
+//! Span ends are computed exactly from the snapped vertices (integer arithmetic), so triangles
+//! or polygons that share an edge cover each sample exactly once (top-left rule). The result is
+//! identical for any thread count and tile size.
+//!
+//! # Example
+//! ```
+//! use glam::Vec3;
+//! use illum_lighting::{Light, Lighting, Material};
+//! use illum_raster::{Camera, DrawMesh, Primitives, Renderer, Settings};
+//!
+//! // One triangle facing the camera.
+//! let positions = [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
+//! let normals = [Vec3::Z; 3];
+//! let mesh = DrawMesh {
+//!     positions: &positions,
+//!     normals: &normals,
+//!     colors: None,
+//!     primitives: Primitives::Triangles { triangles: &[[0, 1, 2]], source_face: &[0] },
+//!     face_normals: &[Vec3::Z],
+//!     face_centroids: &[Vec3::new(0.0, -1.0 / 3.0, 0.0)],
+//!     face_materials: &[0],
+//!     materials: &[Material::grey(0.2, 0.7, 0.0, 1.0)],
+//! };
+//! let camera = Camera { eye: Vec3::new(0.0, 0.0, 3.0), ..Camera::default() };
+//! let lighting = Lighting {
+//!     ambient: Vec3::ONE,
+//!     lights: vec![Light::directional(Vec3::NEG_Z, Vec3::ONE)],
+//!     ..Lighting::default()
+//! };
+//! let settings = Settings { width: 64, height: 48, ..Settings::default() };
+//! let mut renderer = Renderer::new();
+//! let frame = renderer.render(&camera, &lighting, &[mesh], &settings).unwrap();
+//! let centre = frame.pixel(32, 24);
+//! assert!((centre[0] - 0.9).abs() < 1e-5); // Ka Ia + Kd Il (N.L = 1)
+//! assert_eq!(centre[3], 1.0);
+//! ```
+
+mod camera;
+mod clip;
+mod raster;
+mod render;
+
+use glam::Vec3;
+use illum_lighting::{Incidence, Material};
+
+pub use camera::Camera;
+pub use render::Renderer;
+
+/// How a polygon's colour varies across it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ShadingMode {
+    /// One colour per source polygon: the model at its centroid with its face normal.
+    Flat,
+    /// The model at each vertex with its vertex normal; the colours interpolated (Gouraud 1971).
+    Gouraud,
+    /// Position and normal interpolated, the normal renormalized, the model per sample (Phong 1975).
+    #[default]
+    Phong,
+}
+
+/// How attributes are interpolated across the screen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Linear in window x and y, as in Gouraud 1971 and the lecture.
+    Screen,
+    /// Perspective-correct: `a / w` and `1 / w` interpolated linearly, `a = (a / w) / (1 / w)`.
+    #[default]
+    Perspective,
+}
+
+/// Frame settings.
+///
+/// Default: 640 x 480, one sample, black background, Phong, perspective, back faces culled.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Image width in pixels (1 ..= [`MAX_SIZE`]).
+    pub width: u32,
+    /// Image height in pixels (1 ..= [`MAX_SIZE`]).
+    pub height: u32,
+    /// Supersampling factor S: S x S samples per pixel (1 ..= [`MAX_SAMPLES`]).
+    pub samples: u32,
+    /// Linear RGB of uncovered samples.
+    pub background: Vec3,
+    /// Flat, Gouraud or Phong.
+    pub shading: ShadingMode,
+    /// Screen-linear or perspective-correct attributes.
+    pub interpolation: Interpolation,
+    /// Skip polygons that are clockwise as seen by the camera (NDC, y up).
+    pub cull_backfaces: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            width: 640,
+            height: 480,
+            samples: 1,
+            background: Vec3::ZERO,
+            shading: ShadingMode::Phong,
+            interpolation: Interpolation::Perspective,
+            cull_backfaces: true,
+        }
+    }
+}
+
+/// Largest accepted image width or height in pixels.
+pub const MAX_SIZE: u32 = 16384;
+/// Largest accepted supersampling factor S.
+pub const MAX_SAMPLES: u32 = 16;
+/// Largest accepted `width * samples` and `height * samples` (keeps the fixed-point edge
+/// arithmetic inside `i64`).
+pub const MAX_SAMPLE_EXTENT: u32 = 65536;
+
+/// One object ready to draw, everything in world space.
+///
+/// Flat shading uses the per-face data, Gouraud and Phong the per-vertex normals.
+#[derive(Clone, Copy, Debug)]
+pub struct DrawMesh<'a> {
+    /// Vertex positions.
+    pub positions: &'a [Vec3],
+    /// Vertex normals, unit, one per position.
+    pub normals: &'a [Vec3],
+    /// Vertex colours that multiply Ka and Kd (glTF `COLOR_0`); `None` means white.
+    pub colors: Option<&'a [Vec3]>,
+    /// What to scan-convert.
+    pub primitives: Primitives<'a>,
+    /// Unit normal of each source polygon.
+    pub face_normals: &'a [Vec3],
+    /// Centroid (mean of its corners) of each source polygon.
+    pub face_centroids: &'a [Vec3],
+    /// Material of each source polygon: an index into `materials`.
+    pub face_materials: &'a [u32],
+    /// The materials.
+    pub materials: &'a [Material],
+}
+
+/// What to scan-convert.
+///
+/// Triangles are the fast path, each naming its source polygon; whole polygons (convex or
+/// concave) are scan-converted by an active edge table with the even-odd rule, as the lecture's
+/// quads ABCD.
+#[derive(Clone, Copy, Debug)]
+pub enum Primitives<'a> {
+    /// Triangles as vertex indices; `source_face[t]` is the source polygon of triangle `t`.
+    Triangles {
+        /// Vertex indices of each triangle.
+        triangles: &'a [[u32; 3]],
+        /// Source polygon (index into the per-face slices) of each triangle.
+        source_face: &'a [u32],
+    },
+    /// Polygon `i` is `indices[offsets[i]..offsets[i + 1]]`; it is source face `i`.
+    Polygons {
+        /// Vertex indices of all polygons, one after the other.
+        indices: &'a [u32],
+        /// Start of each polygon in `indices`, plus the end: `faces + 1` entries.
+        offsets: &'a [u32],
+    },
+}
+
+/// Which lights a point sees (shadow rays live in another crate).
+///
+/// Flat asks at the centroid, Gouraud at each vertex, Phong at each pixel sample.
+pub trait Visibility: Sync {
+    /// Whether light number `light`, arriving as `incidence`, reaches point `p` with normal `n`.
+    fn visible(&self, p: Vec3, n: Vec3, light: usize, incidence: &Incidence) -> bool;
+}
+
+/// The resolved frame: linear RGB and coverage (A = fraction of covered samples), row 0 on top.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Framebuffer {
+    width: u32,
+    height: u32,
+    pixels: Vec<[f32; 4]>,
+}
+
+impl Framebuffer {
+    /// Width in pixels.
+    #[inline]
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    #[inline]
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// All pixels, row-major, row 0 on top: `[r, g, b, coverage]`, linear.
+    #[inline]
+    #[must_use]
+    pub fn pixels(&self) -> &[[f32; 4]] {
+        &self.pixels
+    }
+
+    /// The pixel in column `x`, row `y` (row 0 on top). Panics outside the image.
+    #[inline]
+    #[must_use]
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
+        assert!(
+            x < self.width && y < self.height,
+            "pixel ({x}, {y}) outside the frame"
+        );
+        self.pixels[y as usize * self.width as usize + x as usize]
+    }
+
+    /// The pixels, consuming the frame.
+    #[must_use]
+    pub fn into_pixels(self) -> Vec<[f32; 4]> {
+        self.pixels
+    }
+}
+
+/// Counts of one frame (for the CLI's one-line summary and for tests).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameStats {
+    /// Triangles (or polygons) submitted.
+    pub triangles_in: usize,
+    /// Triangles (or polygons) left after culling and clipping, handed to the tiles.
+    pub triangles_drawn: usize,
+    /// Samples whose colour was computed (deferred: once per visible sample).
+    pub samples_shaded: usize,
+}
+
+/// What can be wrong with a frame's input.
+#[derive(Debug, thiserror::Error)]
+pub enum RasterError {
+    /// The camera cannot define a view.
+    #[error("bad camera: {0}")]
+    Camera(&'static str),
+    /// The image size or sample count is zero or too large.
+    #[error(
+        "bad frame size {width} x {height} with {samples} x {samples} samples (at most {MAX_SIZE} pixels a side, \
+         {MAX_SAMPLES} samples, {MAX_SAMPLE_EXTENT} samples a side)"
+    )]
+    Size {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+        /// Requested S.
+        samples: u32,
+    },
+    /// Two slices that must have the same length do not.
+    #[error("mesh {mesh}: {what} has {found} entries, expected {expected}")]
+    Length {
+        /// Index of the mesh in the `meshes` slice.
+        mesh: usize,
+        /// Which slice.
+        what: &'static str,
+        /// Length it must have.
+        expected: usize,
+        /// Length it has.
+        found: usize,
+    },
+    /// An index points past the end of the slice it indexes.
+    #[error("mesh {mesh}: {what} {element} refers to {index}, but only {len} exist")]
+    Index {
+        /// Index of the mesh in the `meshes` slice.
+        mesh: usize,
+        /// Which element kind holds the bad index (e.g. "triangle", "polygon", "face").
+        what: &'static str,
+        /// Which element.
+        element: usize,
+        /// The bad index.
+        index: u64,
+        /// Length of the indexed slice.
+        len: usize,
+    },
+    /// Polygon offsets that are not non-decreasing.
+    #[error("mesh {mesh}: polygon {polygon} has offsets {start}..{end}")]
+    Offsets {
+        /// Index of the mesh in the `meshes` slice.
+        mesh: usize,
+        /// Which polygon.
+        polygon: usize,
+        /// Its start offset.
+        start: u32,
+        /// Its end offset.
+        end: u32,
+    },
+    /// More primitives in one frame than the 31-bit primitive ids can name.
+    #[error("{0} primitives in one frame: at most 2^31 - 1")]
+    TooManyPrimitives(usize),
+    /// A material or the lighting is invalid.
+    #[error("mesh {mesh}, material {material}: {source}")]
+    Material {
+        /// Index of the mesh in the `meshes` slice.
+        mesh: usize,
+        /// Index of the material.
+        material: usize,
+        /// What the lighting crate found.
+        source: illum_lighting::LightingError,
+    },
+    /// The lighting is invalid.
+    #[error("lighting: {0}")]
+    Lighting(illum_lighting::LightingError),
+}

@@ -1,0 +1,416 @@
+//! Scan conversion inside one tile: exact integer span ends, incremental stepping.
+//!
+//! Coordinates are in fixed point, [`SUB`] units per sample; sample column `k` of row `j` sits
+//! at `(SUB k + SUB/2, SUB j + SUB/2)`. An edge from `top` to `bot` (`top.y < bot.y`) is active
+//! on the rows with `top.y <= Y < bot.y` and crosses row `j` at
+//! `x(Y) = top.x + (Y - top.y) dx / dy`; a sample belongs to the span `[Q, R)` if
+//! `x_Q <= X < x_R`. The column where that starts, `ceil((x(Y) - SUB/2) / SUB)`, is computed
+//! exactly in integers, so two primitives sharing an edge agree on it to the last bit: every
+//! sample is covered once. That is the top-left rule: samples on a left or a top edge are in,
+//! on a right or a bottom edge out.
+
+use glam::{Vec3, Vec4};
+
+use crate::clip::{INV_SUB, SUB};
+
+/// Sample id of an uncovered sample.
+pub(crate) const EMPTY: u32 = u32::MAX;
+/// Sample id of a sample shaded during scan conversion (polygons): its colour is in `zpq.yzw`.
+pub(crate) const FORWARD: u32 = u32::MAX - 1;
+
+/// Restart the incremental stepping from the plane equation every this many samples
+/// (aligned to absolute columns), so the values are the same whatever the tile size.
+const BLOCK: i32 = 8;
+
+/// One tile in samples: columns `x0..x1`, rows `y0..y1`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Tile {
+    pub x0: i32,
+    pub y0: i32,
+    pub x1: i32,
+    pub y1: i32,
+}
+
+impl Tile {
+    #[inline]
+    pub fn width(&self) -> usize {
+        (self.x1 - self.x0) as usize
+    }
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.width() * (self.y1 - self.y0) as usize
+    }
+}
+
+/// A triangle corner ready for scan conversion: `a = (z, b1 / w, b2 / w, 1 / w)` in
+/// perspective mode, `(z, b1, b2, 1)` in screen mode, `b` its barycentrics in the source triangle.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SetupVert {
+    pub x: i32,
+    pub y: i32,
+    pub a: Vec4,
+}
+
+/// A polygon corner: `a[0] = (z, q, attr0, attr1)`, `a[1..]` further attributes, every
+/// attribute multiplied by `q` (`q = 1 / w` in perspective mode, 1 in screen mode).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PolyVert {
+    pub x: i32,
+    pub y: i32,
+    pub a: [Vec4; 3],
+}
+
+#[derive(Clone, Copy, Debug)]
+struct PEdge {
+    top: u32,
+    bot: u32,
+    j0: i32,
+    j1: i32,
+    e: Edge,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Crossing {
+    c: i32,
+    x: f32,
+    a: [Vec4; 3],
+}
+
+/// The per-thread buffers of one tile: per sample `(z, b1/w, b2/w, 1/w)` and the primitive id.
+#[derive(Debug, Default)]
+pub(crate) struct TileScratch {
+    pub zpq: Vec<Vec4>,
+    pub ids: Vec<u32>,
+    edges: Vec<PEdge>,
+    active: Vec<u32>,
+    xings: Vec<Crossing>,
+}
+
+impl TileScratch {
+    /// Empties the first `n` samples: depth +inf, id [`EMPTY`] (or 0 hits when counting).
+    pub fn clear(&mut self, n: usize, count: bool) {
+        self.zpq.clear();
+        self.zpq.resize(n, Vec4::new(f32::INFINITY, 0.0, 0.0, 0.0));
+        self.ids.clear();
+        self.ids.resize(n, if count { 0 } else { EMPTY });
+    }
+}
+
+/// First sample row (or column) whose centre is at or past the fixed-point coordinate `v`:
+/// `ceil((v - SUB/2) / SUB)`.
+#[inline]
+pub(crate) fn first_at(v: i32) -> i32 {
+    ((i64::from(v) - SUB / 2 + SUB - 1) >> 8) as i32
+}
+
+/// Last sample row (or column) whose centre is at or before `v`: `floor((v - SUB/2) / SUB)`.
+#[inline]
+pub(crate) fn last_at(v: i32) -> i32 {
+    ((i64::from(v) - SUB / 2) >> 8) as i32
+}
+
+/// `ceil(n / d)` for `d > 0`; on magnitudes, so small operands take the 32-bit divider.
+#[inline]
+fn ceil_div(n: i64, d: i64) -> i64 {
+    if n >= 0 {
+        ((n as u64 + d as u64 - 1) / d as u64) as i64
+    } else {
+        -(((-n) as u64 / d as u64) as i64)
+    }
+}
+
+/// An edge's span-end column per row, `ceil((x(Y) - SUB/2) / SUB)`, in exact integers:
+/// with `top.x = SUB base + r`, it is `base + ceil(((r - SUB/2) dy + (Y - top.y) dx) / (SUB dy))`.
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    base: i64,
+    n0: i64,
+    dx: i64,
+    d: i64,
+}
+
+impl Edge {
+    #[inline]
+    fn new(tx: i32, ty: i32, bx: i32, by: i32) -> Self {
+        let dy = i64::from(by) - i64::from(ty);
+        let dx = i64::from(bx) - i64::from(tx);
+        let base = i64::from(tx >> 8);
+        let r = i64::from(tx & 255);
+        // n at Y = SUB/2 (row 0); n(j) = n0 + SUB j dx.
+        Self {
+            base,
+            n0: (r - SUB / 2) * dy + (SUB / 2 - i64::from(ty)) * dx,
+            dx,
+            d: SUB * dy,
+        }
+    }
+
+    #[inline]
+    fn col(&self, j: i32) -> i32 {
+        (self.base + ceil_div(self.n0 + SUB * i64::from(j) * self.dx, self.d)) as i32
+    }
+}
+
+/// Scan-converts one triangle into the tile: the lecture's scanline algorithm with the
+/// attributes as plane equations, `A(x, y) = A_a + dA/dx (x - x_a) + dA/dy (y - y_a)`,
+/// evaluated at the first sample of each span (and every [`BLOCK`] columns) and then stepped
+/// with one add per sample. Keeps per sample the nearest `(z, ...)` and `id` (depth test
+/// less-than), or counts hits when `count`. Returns the number of samples covered.
+pub(crate) fn raster_triangle(
+    s: &mut TileScratch,
+    tile: &Tile,
+    v: &[SetupVert; 3],
+    id: u32,
+    count: bool,
+) -> usize {
+    let [mut a, mut b, mut c] = *v;
+    if b.y < a.y {
+        std::mem::swap(&mut a, &mut b);
+    }
+    if c.y < a.y {
+        std::mem::swap(&mut a, &mut c);
+    }
+    if c.y < b.y {
+        std::mem::swap(&mut b, &mut c);
+    }
+    let jb = first_at(b.y);
+    let j0 = first_at(a.y).max(tile.y0);
+    let j1 = first_at(c.y).min(tile.y1);
+    if j0 >= j1 {
+        return 0;
+    }
+    let orient = (i64::from(b.x) - i64::from(a.x)) * (i64::from(c.y) - i64::from(a.y))
+        - (i64::from(b.y) - i64::from(a.y)) * (i64::from(c.x) - i64::from(a.x));
+    if orient == 0 {
+        return 0;
+    }
+    // Gradients in sample units: dA/dx = (dA1 e2y - dA2 e1y) / area, dA/dy = (dA2 e1x - dA1 e2x) / area.
+    let e1x = (b.x - a.x) as f32 * INV_SUB;
+    let e1y = (b.y - a.y) as f32 * INV_SUB;
+    let e2x = (c.x - a.x) as f32 * INV_SUB;
+    let e2y = (c.y - a.y) as f32 * INV_SUB;
+    let inv_area = (65536.0 / orient as f64) as f32;
+    let d1 = b.a - a.a;
+    let d2 = c.a - a.a;
+    let dadx = (d1 * e2y - d2 * e1y) * inv_area;
+    let dady = (d2 * e1x - d1 * e2x) * inv_area;
+    // Reference column: depends on the triangle only, so the values do not depend on the tile.
+    let kref = a.x >> 8;
+    let origin = a.a + dadx * ((kref as f32 + 0.5) - a.x as f32 * INV_SUB);
+    let ay = a.y as f32 * INV_SUB;
+
+    let long = Edge::new(a.x, a.y, c.x, c.y);
+    let upper = Edge::new(a.x, a.y, b.x, b.y);
+    let lower = Edge::new(b.x, b.y, c.x, c.y);
+    let mid_right = orient > 0;
+    let w = tile.width();
+    let mut covered = 0;
+    for j in j0..j1 {
+        let cl = long.col(j);
+        let cs = if j < jb { upper.col(j) } else { lower.col(j) };
+        let (ql, qr) = if mid_right { (cl, cs) } else { (cs, cl) };
+        let k0 = ql.max(tile.x0);
+        let k1 = qr.min(tile.x1);
+        if k0 >= k1 {
+            continue;
+        }
+        let row = (j - tile.y0) as usize * w;
+        let lo = row + (k0 - tile.x0) as usize;
+        let hi = row + (k1 - tile.x0) as usize;
+        covered += hi - lo;
+        if count {
+            for n in &mut s.ids[lo..hi] {
+                *n += 1;
+            }
+            continue;
+        }
+        let row_origin = origin + dady * ((j as f32 + 0.5) - ay);
+        let mut val = row_origin + dadx * (k0 - kref) as f32;
+        let mut k = k0;
+        for (z, slot) in s.zpq[lo..hi].iter_mut().zip(&mut s.ids[lo..hi]) {
+            if k & (BLOCK - 1) == 0 {
+                val = row_origin + dadx * (k - kref) as f32;
+            }
+            if val.x < z.x {
+                *z = val;
+                *slot = id;
+            }
+            val += dadx;
+            k += 1;
+        }
+    }
+    covered
+}
+
+/// Scan-converts one polygon (convex or concave, even-odd rule) into the tile with an active
+/// edge table, shading as it goes.
+///
+/// On each sample row the active edges give the crossings, each with its attributes
+/// interpolated along its edge, `I_Q = I_top + u (I_bot - I_top)` with
+/// `u = (Y - y_top) / (y_bot - y_top)` (the lecture's `I_Q = u I_A + (1 - u) I_B`); sorted
+/// crossings pair into spans `[Q, R)` across which `I_P = I_Q + t (I_R - I_Q)`,
+/// `t = (x_P - x_Q) / (x_R - x_Q)`, is stepped with one add per attribute per sample.
+/// `colour` turns the interpolated attributes into the sample's colour (called only where
+/// the depth test passes). Returns the number of samples shaded (or covered when `count`).
+pub(crate) fn raster_polygon<F: FnMut(&[Vec4; 3]) -> Vec3>(
+    s: &mut TileScratch,
+    tile: &Tile,
+    verts: &[PolyVert],
+    count: bool,
+    mut colour: F,
+) -> usize {
+    let TileScratch {
+        zpq,
+        ids,
+        edges,
+        active,
+        xings,
+    } = s;
+    edges.clear();
+    let n = verts.len();
+    for i in 0..n {
+        let (p, q) = (verts[i], verts[(i + 1) % n]);
+        if p.y == q.y {
+            continue;
+        }
+        let (top, bot) = if p.y < q.y {
+            (i, (i + 1) % n)
+        } else {
+            ((i + 1) % n, i)
+        };
+        let (t, b) = (verts[top], verts[bot]);
+        let j0 = first_at(t.y).max(tile.y0);
+        let j1 = first_at(b.y).min(tile.y1);
+        if j0 < j1 {
+            edges.push(PEdge {
+                top: top as u32,
+                bot: bot as u32,
+                j0,
+                j1,
+                e: Edge::new(t.x, t.y, b.x, b.y),
+            });
+        }
+    }
+    if edges.is_empty() {
+        return 0;
+    }
+    edges.sort_unstable_by_key(|e| e.j0);
+    let jmin = edges[0].j0;
+    let jmax = edges.iter().map(|e| e.j1).max().unwrap_or(jmin);
+    let w = tile.width();
+    let mut next = 0;
+    let mut done = 0;
+    active.clear();
+    for j in jmin..jmax {
+        while next < edges.len() && edges[next].j0 <= j {
+            active.push(next as u32);
+            next += 1;
+        }
+        active.retain(|&e| edges[e as usize].j1 > j);
+        xings.clear();
+        let y = SUB * i64::from(j) + SUB / 2;
+        for &e in active.iter() {
+            let ed = edges[e as usize];
+            let (t, b) = (verts[ed.top as usize], verts[ed.bot as usize]);
+            let u = ((y - i64::from(t.y)) as f64 / (i64::from(b.y) - i64::from(t.y)) as f64) as f32;
+            let x = (t.x as f32 + u * (b.x - t.x) as f32) * INV_SUB;
+            xings.push(Crossing {
+                c: ed.e.col(j),
+                x,
+                a: crate::clip::Lerp::lerp(&t.a, &b.a, u),
+            });
+        }
+        xings.sort_unstable_by(|p, q| p.c.cmp(&q.c).then(p.x.total_cmp(&q.x)));
+        let row = (j - tile.y0) as usize * w;
+        for pair in xings.chunks_exact(2) {
+            let (q, r) = (&pair[0], &pair[1]);
+            let k0 = q.c.max(tile.x0);
+            let k1 = r.c.min(tile.x1);
+            if k0 >= k1 {
+                continue;
+            }
+            let lo = row + (k0 - tile.x0) as usize;
+            let hi = row + (k1 - tile.x0) as usize;
+            if count {
+                for c in &mut ids[lo..hi] {
+                    *c += 1;
+                }
+                done += hi - lo;
+                continue;
+            }
+            let span = r.x - q.x;
+            let inv = if span > 0.0 { 1.0 / span } else { 0.0 };
+            let d = [
+                (r.a[0] - q.a[0]) * inv,
+                (r.a[1] - q.a[1]) * inv,
+                (r.a[2] - q.a[2]) * inv,
+            ];
+            let at = |k: i32| {
+                let t = (k as f32 + 0.5) - q.x;
+                [q.a[0] + d[0] * t, q.a[1] + d[1] * t, q.a[2] + d[2] * t]
+            };
+            let mut val = at(k0);
+            let mut k = k0;
+            for (z, slot) in zpq[lo..hi].iter_mut().zip(&mut ids[lo..hi]) {
+                if k & (BLOCK - 1) == 0 {
+                    val = at(k);
+                }
+                if val[0].x < z.x {
+                    let c = colour(&val);
+                    *z = Vec4::new(val[0].x, c.x, c.y, c.z);
+                    *slot = FORWARD;
+                    done += 1;
+                }
+                val[0] += d[0];
+                val[1] += d[1];
+                val[2] += d[2];
+                k += 1;
+            }
+        }
+    }
+    done
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_and_last_sample() {
+        // Sample 0 centre at 128, sample 1 at 384.
+        assert_eq!(first_at(128), 0);
+        assert_eq!(first_at(129), 1);
+        assert_eq!(first_at(-200), -1);
+        assert_eq!(last_at(383), 0);
+        assert_eq!(last_at(384), 1);
+        assert_eq!(last_at(127), -1);
+    }
+
+    #[test]
+    fn edge_column_is_exact() {
+        // Vertical edge at x = 2.5 samples (640): samples with centre >= 640 start at column 2.
+        let e = Edge::new(640, 0, 640, 2560);
+        assert_eq!(e.col(0), 2);
+        // Edge at x = 2.6 samples: column 3.
+        let e = Edge::new(666, 0, 666, 2560);
+        assert_eq!(e.col(5), 3);
+        // Slanted edge from (0, 0) to (2560, 2560): at row j (Y = 256 j + 128) x = Y, so the
+        // first column with 256 k + 128 >= 256 j + 128 is k = j.
+        let e = Edge::new(0, 0, 2560, 2560);
+        for j in 0..10 {
+            assert_eq!(e.col(j), j);
+        }
+        // Negative coordinates.
+        let e = Edge::new(-1000, -1000, -1000, 1000);
+        assert_eq!(e.col(0), first_at(-1000));
+    }
+
+    #[test]
+    fn ceil_div_rounds_up() {
+        assert_eq!(ceil_div(7, 2), 4);
+        assert_eq!(ceil_div(6, 2), 3);
+        assert_eq!(ceil_div(-7, 2), -3);
+        assert_eq!(ceil_div(-6, 2), -3);
+        assert_eq!(ceil_div(0, 5), 0);
+    }
+}

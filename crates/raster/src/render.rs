@@ -1,0 +1,1195 @@
+//! The frame: geometry stage, setup and binning, tiles, deferred shading and resolve.
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use glam::{Mat4, Vec3, Vec4};
+use illum_lighting::{Lighting, Material};
+use rayon::prelude::*;
+
+use crate::clip::{ClipVert, ScreenVert, Viewport};
+use crate::raster::{
+    EMPTY, FORWARD, PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon,
+    raster_triangle,
+};
+use crate::{
+    Camera, DrawMesh, FrameStats, Framebuffer, Interpolation, MAX_SAMPLE_EXTENT, MAX_SAMPLES,
+    MAX_SIZE, Primitives, RasterError, Settings, ShadingMode, Visibility,
+};
+
+/// Bin entries with this bit set name a clipped sub-triangle of the chunk, not a source triangle.
+const CLIPPED_BIT: u32 = 1 << 31;
+/// Vertices per parallel job in the vertex stage.
+const VERTEX_CHUNK: usize = 4096;
+/// Default tile size in pixels at one sample per pixel.
+const DEFAULT_TILE: u32 = 64;
+
+/// Where a mesh's data sits in the frame-wide buffers.
+#[derive(Clone, Copy, Debug, Default)]
+struct MeshInfo {
+    vert_base: usize,
+    prim_base: u32,
+    face_base: usize,
+    /// Base into the per-corner Gouraud colours, for meshes with several materials.
+    corner_base: Option<usize>,
+}
+
+/// A clipped polygon ready for the tiles.
+#[derive(Clone, Copy, Debug)]
+struct PolyRec {
+    start: u32,
+    len: u32,
+    mesh: u32,
+    face: u32,
+}
+
+/// A contiguous run of one mesh's primitives, set up and binned by one job.
+#[derive(Debug, Default)]
+struct Chunk {
+    mesh: usize,
+    start: usize,
+    end: usize,
+    /// Per tile: bin entries in submission order.
+    bins: Vec<Vec<u32>>,
+    clipped: Vec<([SetupVert; 3], u32)>,
+    polys: Vec<PolyRec>,
+    pverts: Vec<PolyVert>,
+    drawn: usize,
+    error: Option<RasterError>,
+    tri_in: Vec<ClipVert<[f32; 2]>>,
+    tri_tmp: Vec<ClipVert<[f32; 2]>>,
+    poly_in: Vec<ClipVert<[Vec4; 3]>>,
+    poly_tmp: Vec<ClipVert<[Vec4; 3]>>,
+}
+
+/// The tiling of one frame, in samples.
+#[derive(Clone, Copy, Debug)]
+struct Grid {
+    ws: i32,
+    hs: i32,
+    /// Tile size in pixels and in samples.
+    th_px: usize,
+    tw: i32,
+    th: i32,
+    ntx: usize,
+    nty: usize,
+}
+
+impl Grid {
+    fn tile(&self, tx: usize, ty: usize) -> Tile {
+        let x0 = tx as i32 * self.tw;
+        let y0 = ty as i32 * self.th;
+        Tile {
+            x0,
+            y0,
+            x1: (x0 + self.tw).min(self.ws),
+            y1: (y0 + self.th).min(self.hs),
+        }
+    }
+}
+
+/// Evaluates the illumination model, with or without a visibility test.
+#[derive(Clone, Copy)]
+struct Shader<'a> {
+    lighting: &'a Lighting,
+    eye: Vec3,
+    vis: Option<&'a dyn Visibility>,
+}
+
+impl Shader<'_> {
+    /// `I = Ka Ia + sum_l att_l spot_l Il (Kd max(N.L,0) + Ks spec)`; a non-finite result (from
+    /// non-finite input) becomes black, so NaN never reaches the framebuffer.
+    #[inline]
+    fn shade(&self, m: &Material, p: Vec3, n: Vec3) -> Vec3 {
+        let c = match self.vis {
+            None => self.lighting.shade(m, p, n, self.eye),
+            Some(v) => self
+                .lighting
+                .shade_visible(m, p, n, self.eye, |i, inc| v.visible(p, n, i, inc)),
+        };
+        if c.is_finite() { c } else { Vec3::ZERO }
+    }
+}
+
+/// `Ka` and `Kd` multiplied by the vertex colour.
+#[inline]
+fn tinted(m: &Material, c: Vec3) -> Material {
+    Material {
+        ka: m.ka * c,
+        kd: m.kd * c,
+        ..*m
+    }
+}
+
+#[inline]
+fn material_of<'m>(mesh: &DrawMesh<'m>, face: usize) -> &'m Material {
+    &mesh.materials[mesh.face_materials[face] as usize]
+}
+
+/// Everything the parallel stages read.
+struct Frame<'a, 'm> {
+    meshes: &'a [DrawMesh<'m>],
+    info: &'a [MeshInfo],
+    settings: &'a Settings,
+    vp: Mat4,
+    view: Viewport,
+    grid: Grid,
+    shader: Shader<'a>,
+    verts: &'a [ScreenVert],
+    vert_colors: &'a [Vec3],
+    corner_colors: &'a [[Vec3; 3]],
+    face_colors: &'a [Vec3],
+}
+
+/// Reusable renderer: keeps its buffers across frames (no allocation per frame once warm).
+///
+/// Parallel stages run on the current rayon pool; the image does not depend on the number of
+/// threads or on the tile size.
+#[derive(Debug, Default)]
+pub struct Renderer {
+    frame: Framebuffer,
+    stats: FrameStats,
+    tile_px: Option<(u32, u32)>,
+    info: Vec<MeshInfo>,
+    verts: Vec<ScreenVert>,
+    vert_colors: Vec<Vec3>,
+    corner_colors: Vec<[Vec3; 3]>,
+    face_colors: Vec<Vec3>,
+    face_accum: Vec<(Vec3, u32)>,
+    chunks: Vec<Chunk>,
+    scratch: Vec<Mutex<TileScratch>>,
+    counts: Vec<u32>,
+}
+
+impl Renderer {
+    /// An empty renderer; buffers grow on the first frame.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Sets the tile size in pixels (the width is rounded up to a multiple of 8, both at
+    /// least 8 and 1). By default tiles hold about 64 x 64 samples.
+    pub fn set_tile_size(&mut self, width: u32, height: u32) {
+        self.tile_px = Some((width.max(1).div_ceil(8) * 8, height.max(1)));
+    }
+
+    /// Renders one frame; every light counts everywhere (no shadows).
+    pub fn render(
+        &mut self,
+        camera: &Camera,
+        lighting: &Lighting,
+        meshes: &[DrawMesh<'_>],
+        settings: &Settings,
+    ) -> Result<&Framebuffer, RasterError> {
+        self.run(camera, lighting, meshes, settings, None, false)?;
+        Ok(&self.frame)
+    }
+
+    /// Renders one frame asking `visibility` which lights each shaded point sees.
+    pub fn render_with_visibility(
+        &mut self,
+        camera: &Camera,
+        lighting: &Lighting,
+        meshes: &[DrawMesh<'_>],
+        settings: &Settings,
+        visibility: &dyn Visibility,
+    ) -> Result<&Framebuffer, RasterError> {
+        self.run(camera, lighting, meshes, settings, Some(visibility), false)?;
+        Ok(&self.frame)
+    }
+
+    /// Diagnostic: how many primitives cover each sample, ignoring depth and culling nothing
+    /// that `settings` would draw. Row-major, `width * S` by `height * S` samples, row 0 on
+    /// top. A closed, watertight mesh gives 1 at every sample inside it.
+    pub fn sample_coverage(
+        &mut self,
+        camera: &Camera,
+        meshes: &[DrawMesh<'_>],
+        settings: &Settings,
+    ) -> Result<&[u32], RasterError> {
+        let lighting = Lighting::default();
+        self.run(camera, &lighting, meshes, settings, None, true)?;
+        Ok(&self.counts)
+    }
+
+    /// Counts of the last frame.
+    #[must_use]
+    pub fn stats(&self) -> FrameStats {
+        self.stats
+    }
+
+    /// The last frame.
+    #[must_use]
+    pub fn framebuffer(&self) -> &Framebuffer {
+        &self.frame
+    }
+
+    fn run(
+        &mut self,
+        camera: &Camera,
+        lighting: &Lighting,
+        meshes: &[DrawMesh<'_>],
+        settings: &Settings,
+        vis: Option<&dyn Visibility>,
+        count: bool,
+    ) -> Result<(), RasterError> {
+        camera.validate()?;
+        lighting.validate().map_err(RasterError::Lighting)?;
+        let grid = self.grid(settings)?;
+        let prims = validate_meshes(meshes)?;
+
+        let aspect = settings.width as f32 / settings.height as f32;
+        let vp = camera.view_projection(aspect);
+        let view = Viewport::new(grid.ws as u32, grid.hs as u32);
+        let shader = Shader {
+            lighting,
+            eye: camera.eye,
+            vis,
+        };
+        let mode = settings.shading;
+
+        // Layout of the frame-wide buffers.
+        self.info.clear();
+        let (mut nv, mut np, mut nf, mut nc) = (0usize, 0usize, 0usize, 0usize);
+        for mesh in meshes {
+            let uniform = uniform_material(mesh);
+            let corner = (!count
+                && mode == ShadingMode::Gouraud
+                && uniform.is_none()
+                && matches!(mesh.primitives, Primitives::Triangles { .. }))
+            .then_some(nc);
+            let n = primitive_count(mesh);
+            self.info.push(MeshInfo {
+                vert_base: nv,
+                prim_base: np as u32,
+                face_base: nf,
+                corner_base: corner,
+            });
+            if corner.is_some() {
+                nc += n;
+            }
+            nv += mesh.positions.len();
+            np += n;
+            nf += mesh.face_normals.len();
+        }
+        debug_assert_eq!(np, prims);
+
+        // Geometry stage: each vertex transformed once (and lit once for Gouraud).
+        self.verts.resize(nv, ScreenVert::CLIP);
+        let gouraud = !count && mode == ShadingMode::Gouraud;
+        self.vert_colors
+            .resize(if gouraud { nv } else { 0 }, Vec3::ZERO);
+        for (mesh, info) in meshes.iter().zip(&self.info) {
+            let out = &mut self.verts[info.vert_base..info.vert_base + mesh.positions.len()];
+            out.par_chunks_mut(VERTEX_CHUNK)
+                .zip(mesh.positions.par_chunks(VERTEX_CHUNK))
+                .for_each(|(out, pos)| {
+                    for (o, &p) in out.iter_mut().zip(pos) {
+                        *o = view.screen(Viewport::transform(&vp, p));
+                    }
+                });
+            if gouraud && let Some(m) = uniform_material(mesh) {
+                let material = &mesh.materials[m as usize];
+                let out =
+                    &mut self.vert_colors[info.vert_base..info.vert_base + mesh.positions.len()];
+                out.par_chunks_mut(VERTEX_CHUNK)
+                    .enumerate()
+                    .for_each(|(c, out)| {
+                        let base = c * VERTEX_CHUNK;
+                        for (i, o) in out.iter_mut().enumerate() {
+                            let v = base + i;
+                            let col = mesh.colors.map_or(Vec3::ONE, |c| c[v]);
+                            *o = shader.shade(
+                                &tinted(material, col),
+                                mesh.positions[v],
+                                mesh.normals[v],
+                            );
+                        }
+                    });
+            }
+        }
+        // Gouraud with several materials: light each triangle corner with its own material.
+        self.corner_colors.resize(nc, [Vec3::ZERO; 3]);
+        for (mesh, info) in meshes.iter().zip(&self.info) {
+            let (
+                Some(base),
+                Primitives::Triangles {
+                    triangles,
+                    source_face,
+                },
+            ) = (info.corner_base, mesh.primitives)
+            else {
+                continue;
+            };
+            let out = &mut self.corner_colors[base..base + triangles.len()];
+            out.par_chunks_mut(VERTEX_CHUNK)
+                .enumerate()
+                .for_each(|(c, out)| {
+                    for (i, o) in out.iter_mut().enumerate() {
+                        let t = c * VERTEX_CHUNK + i;
+                        let material = material_of(mesh, source_face[t] as usize);
+                        for (k, &v) in triangles[t].iter().enumerate() {
+                            // Out-of-range indices are reported by the setup stage.
+                            let Some(&p) = mesh.positions.get(v as usize) else {
+                                continue;
+                            };
+                            let v = v as usize;
+                            let col = mesh.colors.map_or(Vec3::ONE, |c| c[v]);
+                            o[k] = shader.shade(&tinted(material, col), p, mesh.normals[v]);
+                        }
+                    }
+                });
+        }
+        // Flat: one colour per source polygon, at its centroid with its face normal.
+        self.face_colors.resize(
+            if !count && mode == ShadingMode::Flat {
+                nf
+            } else {
+                0
+            },
+            Vec3::ZERO,
+        );
+        if !count && mode == ShadingMode::Flat {
+            for (mesh, info) in meshes.iter().zip(&self.info) {
+                let nfm = mesh.face_normals.len();
+                face_tints(mesh, &mut self.face_accum);
+                let accum = &self.face_accum;
+                let out = &mut self.face_colors[info.face_base..info.face_base + nfm];
+                out.par_iter_mut().enumerate().for_each(|(f, o)| {
+                    let tint = accum.get(f).map_or(Vec3::ONE, |&(s, n)| {
+                        if n == 0 { Vec3::ONE } else { s / n as f32 }
+                    });
+                    *o = shader.shade(
+                        &tinted(material_of(mesh, f), tint),
+                        mesh.face_centroids[f],
+                        mesh.face_normals[f],
+                    );
+                });
+            }
+        }
+
+        // Setup and binning, in chunks of primitives.
+        let threads = rayon::current_num_threads().max(1);
+        let per_chunk = (prims / (threads * 4)).clamp(4096, 65536);
+        let mut jobs = 0;
+        let ntiles = grid.ntx * grid.nty;
+        for (m, mesh) in meshes.iter().enumerate() {
+            let n = primitive_count(mesh);
+            let mut start = 0;
+            while start < n {
+                if self.chunks.len() <= jobs {
+                    self.chunks.push(Chunk::default());
+                }
+                let ch = &mut self.chunks[jobs];
+                ch.mesh = m;
+                ch.start = start;
+                ch.end = (start + per_chunk).min(n);
+                ch.bins.resize_with(ntiles, Vec::new);
+                ch.bins.truncate(ntiles);
+                start = ch.end;
+                jobs += 1;
+            }
+        }
+        let frame = Frame {
+            meshes,
+            info: &self.info,
+            settings,
+            vp,
+            view,
+            grid,
+            shader,
+            verts: &self.verts,
+            vert_colors: &self.vert_colors,
+            corner_colors: &self.corner_colors,
+            face_colors: &self.face_colors,
+        };
+        let chunks = &mut self.chunks[..jobs];
+        chunks.par_iter_mut().for_each(|ch| setup_chunk(ch, &frame));
+        let mut drawn = 0;
+        for ch in chunks.iter_mut() {
+            if let Some(e) = ch.error.take() {
+                return Err(e);
+            }
+            drawn += ch.drawn;
+        }
+        let chunks = &self.chunks[..jobs];
+
+        // Tiles: bands of tile rows in parallel, tiles of a band in order.
+        if self.scratch.len() < threads {
+            self.scratch
+                .resize_with(threads, || Mutex::new(TileScratch::default()));
+        }
+        let scratch = &self.scratch;
+        let shaded = AtomicUsize::new(0);
+        let width = settings.width as usize;
+        let s = settings.samples as usize;
+        if count {
+            let ws = grid.ws as usize;
+            self.counts.clear();
+            self.counts.resize(ws * grid.hs as usize, 0);
+            self.counts
+                .par_chunks_mut(ws * grid.th as usize)
+                .enumerate()
+                .with_max_len(1)
+                .for_each(|(ty, out)| {
+                    let mut guard = lock(scratch);
+                    for tx in 0..grid.ntx {
+                        let tile = grid.tile(tx, ty);
+                        raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, true);
+                        let w = tile.width();
+                        for (r, row) in guard.ids[..tile.len()].chunks_exact(w).enumerate() {
+                            out[r * ws + tile.x0 as usize..][..w].copy_from_slice(row);
+                        }
+                    }
+                });
+        } else {
+            self.frame.width = settings.width;
+            self.frame.height = settings.height;
+            self.frame
+                .pixels
+                .resize(width * settings.height as usize, [0.0; 4]);
+            let bg = settings.background;
+            self.frame
+                .pixels
+                .par_chunks_mut(width * grid.th_px)
+                .enumerate()
+                .with_max_len(1)
+                .for_each(|(ty, out)| {
+                    let mut guard = lock(scratch);
+                    let mut cache = ShadeCache::default();
+                    let mut n = 0;
+                    for tx in 0..grid.ntx {
+                        let tile = grid.tile(tx, ty);
+                        n += raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, false);
+                        n += resolve_tile(&guard, &frame, &tile, out, width, s, bg, &mut cache);
+                    }
+                    shaded.fetch_add(n, Ordering::Relaxed);
+                });
+        }
+        self.stats = FrameStats {
+            triangles_in: prims,
+            triangles_drawn: drawn,
+            samples_shaded: shaded.into_inner(),
+        };
+        Ok(())
+    }
+
+    fn grid(&self, settings: &Settings) -> Result<Grid, RasterError> {
+        let (w, h, s) = (settings.width, settings.height, settings.samples);
+        let ok = (1..=MAX_SIZE).contains(&w)
+            && (1..=MAX_SIZE).contains(&h)
+            && (1..=MAX_SAMPLES).contains(&s)
+            && w * s <= MAX_SAMPLE_EXTENT
+            && h * s <= MAX_SAMPLE_EXTENT;
+        if !ok {
+            return Err(RasterError::Size {
+                width: w,
+                height: h,
+                samples: s,
+            });
+        }
+        let (tw_px, th_px) = self.tile_px.unwrap_or_else(|| {
+            let side = (DEFAULT_TILE / s).max(1);
+            (side.div_ceil(8) * 8, side)
+        });
+        let (ws, hs) = ((w * s) as i32, (h * s) as i32);
+        let (tw, th) = ((tw_px * s) as i32, (th_px * s) as i32);
+        Ok(Grid {
+            ws,
+            hs,
+
+            th_px: th_px as usize,
+            tw,
+            th,
+            ntx: (ws as usize).div_ceil(tw as usize),
+            nty: (hs as usize).div_ceil(th as usize),
+        })
+    }
+}
+
+/// The scratch of the current rayon thread (uncontended: one task per thread at a time).
+fn lock(scratch: &[Mutex<TileScratch>]) -> std::sync::MutexGuard<'_, TileScratch> {
+    let i = rayon::current_thread_index().unwrap_or(0) % scratch.len();
+    scratch[i]
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+fn primitive_count(mesh: &DrawMesh<'_>) -> usize {
+    match mesh.primitives {
+        Primitives::Triangles { triangles, .. } => triangles.len(),
+        Primitives::Polygons { offsets, .. } => offsets.len().saturating_sub(1),
+    }
+}
+
+/// The one material of a mesh whose faces all share it.
+fn uniform_material(mesh: &DrawMesh<'_>) -> Option<u32> {
+    let first = *mesh.face_materials.first()?;
+    mesh.face_materials
+        .par_iter()
+        .all(|&m| m == first)
+        .then_some(first)
+}
+
+/// Per face: the sum and count of its corners' vertex colours (empty without colours).
+fn face_tints(mesh: &DrawMesh<'_>, accum: &mut Vec<(Vec3, u32)>) {
+    accum.clear();
+    let Some(colors) = mesh.colors else { return };
+    accum.resize(mesh.face_normals.len(), (Vec3::ZERO, 0));
+    let mut add = |f: usize, v: u32| {
+        if let (Some(a), Some(&c)) = (accum.get_mut(f), colors.get(v as usize)) {
+            a.0 += c;
+            a.1 += 1;
+        }
+    };
+    match mesh.primitives {
+        Primitives::Triangles {
+            triangles,
+            source_face,
+        } => {
+            for (t, &f) in triangles.iter().zip(source_face) {
+                for &v in t {
+                    add(f as usize, v);
+                }
+            }
+        }
+        Primitives::Polygons { indices, offsets } => {
+            for (f, w) in offsets.windows(2).enumerate() {
+                if let Some(poly) = indices.get(w[0] as usize..w[1] as usize) {
+                    for &v in poly {
+                        add(f, v);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Length checks (O(1) per slice, O(faces) for the material indices); primitive indices are
+/// checked where they are read, in the setup stage.
+fn validate_meshes(meshes: &[DrawMesh<'_>]) -> Result<usize, RasterError> {
+    let mut total = 0usize;
+    for (m, mesh) in meshes.iter().enumerate() {
+        let len = |what, expected, found| {
+            if expected == found {
+                Ok(())
+            } else {
+                Err(RasterError::Length {
+                    mesh: m,
+                    what,
+                    expected,
+                    found,
+                })
+            }
+        };
+        let nv = mesh.positions.len();
+        len("normals", nv, mesh.normals.len())?;
+        if let Some(c) = mesh.colors {
+            len("colors", nv, c.len())?;
+        }
+        let nf = mesh.face_normals.len();
+        len("face_centroids", nf, mesh.face_centroids.len())?;
+        len("face_materials", nf, mesh.face_materials.len())?;
+        match mesh.primitives {
+            Primitives::Triangles {
+                triangles,
+                source_face,
+            } => {
+                len("source_face", triangles.len(), source_face.len())?;
+            }
+            Primitives::Polygons { offsets, .. } => {
+                len("offsets", nf + 1, offsets.len())?;
+            }
+        }
+        for (i, material) in mesh.materials.iter().enumerate() {
+            material
+                .validate()
+                .map_err(|source| RasterError::Material {
+                    mesh: m,
+                    material: i,
+                    source,
+                })?;
+        }
+        let nm = mesh.materials.len();
+        if let Some((f, &bad)) = mesh
+            .face_materials
+            .par_iter()
+            .enumerate()
+            .find_first(|(_, i)| **i as usize >= nm)
+        {
+            return Err(RasterError::Index {
+                mesh: m,
+                what: "face material",
+                element: f,
+                index: u64::from(bad),
+                len: nm,
+            });
+        }
+        total += primitive_count(mesh);
+    }
+    if total >= (CLIPPED_BIT - 2) as usize {
+        return Err(RasterError::TooManyPrimitives(total));
+    }
+    Ok(total)
+}
+
+/// Sample range `[k0, k1] x [j0, j1]` (inclusive, clamped to the image) of fixed-point bounds,
+/// or `None` if no sample centre is inside.
+#[inline]
+fn sample_bounds(
+    grid: &Grid,
+    minx: i32,
+    maxx: i32,
+    miny: i32,
+    maxy: i32,
+) -> Option<(i32, i32, i32, i32)> {
+    let k0 = first_at(minx).max(0);
+    let k1 = last_at(maxx).min(grid.ws - 1);
+    let j0 = first_at(miny).max(0);
+    let j1 = last_at(maxy).min(grid.hs - 1);
+    (k0 <= k1 && j0 <= j1).then_some((k0, k1, j0, j1))
+}
+
+#[inline]
+fn bin(ch: &mut Chunk, grid: &Grid, b: (i32, i32, i32, i32), entry: u32) {
+    let (k0, k1, j0, j1) = b;
+    let (tx0, tx1) = ((k0 / grid.tw) as usize, (k1 / grid.tw) as usize);
+    let (ty0, ty1) = ((j0 / grid.th) as usize, (j1 / grid.th) as usize);
+    for ty in ty0..=ty1 {
+        for tx in tx0..=tx1 {
+            ch.bins[ty * grid.ntx + tx].push(entry);
+        }
+    }
+}
+
+#[inline]
+fn orient(a: (i32, i32), b: (i32, i32), c: (i32, i32)) -> i64 {
+    (i64::from(b.0) - i64::from(a.0)) * (i64::from(c.1) - i64::from(a.1))
+        - (i64::from(b.1) - i64::from(a.1)) * (i64::from(c.0) - i64::from(a.0))
+}
+
+fn setup_chunk(ch: &mut Chunk, f: &Frame<'_, '_>) {
+    for b in &mut ch.bins {
+        b.clear();
+    }
+    ch.clipped.clear();
+    ch.polys.clear();
+    ch.pverts.clear();
+    ch.drawn = 0;
+    ch.error = None;
+    let mesh = &f.meshes[ch.mesh];
+    let result = match mesh.primitives {
+        Primitives::Triangles {
+            triangles,
+            source_face,
+        } => setup_triangles(ch, f, mesh, triangles, source_face),
+        Primitives::Polygons { indices, offsets } => setup_polygons(ch, f, mesh, indices, offsets),
+    };
+    if let Err(e) = result {
+        ch.error = Some(e);
+    }
+}
+
+fn setup_triangles(
+    ch: &mut Chunk,
+    f: &Frame<'_, '_>,
+    mesh: &DrawMesh<'_>,
+    triangles: &[[u32; 3]],
+    source_face: &[u32],
+) -> Result<(), RasterError> {
+    let info = f.info[ch.mesh];
+    let nv = mesh.positions.len();
+    let nf = mesh.face_normals.len();
+    let verts = &f.verts[info.vert_base..info.vert_base + nv];
+    let cull = f.settings.cull_backfaces;
+    let grid = f.grid;
+    for t in ch.start..ch.end {
+        let tri = triangles[t];
+        if let Some(&bad) = tri.iter().find(|&&i| i as usize >= nv) {
+            return Err(RasterError::Index {
+                mesh: ch.mesh,
+                what: "triangle",
+                element: t,
+                index: u64::from(bad),
+                len: nv,
+            });
+        }
+        if source_face[t] as usize >= nf {
+            return Err(RasterError::Index {
+                mesh: ch.mesh,
+                what: "source_face of triangle",
+                element: t,
+                index: u64::from(source_face[t]),
+                len: nf,
+            });
+        }
+        let id = info.prim_base + t as u32;
+        let [a, b, c] = tri.map(|i| verts[i as usize]);
+        if a.needs_clip() || b.needs_clip() || c.needs_clip() {
+            if clip_triangle(ch, f, mesh, tri, id) {
+                ch.drawn += 1;
+            }
+            continue;
+        }
+        // Front faces are counter-clockwise in NDC (y up), so clockwise in window space.
+        let o = orient((a.x, a.y), (b.x, b.y), (c.x, c.y));
+        if o == 0 || (cull && o > 0) {
+            continue;
+        }
+        let Some(bounds) = sample_bounds(
+            &grid,
+            a.x.min(b.x).min(c.x),
+            a.x.max(b.x).max(c.x),
+            a.y.min(b.y).min(c.y),
+            a.y.max(b.y).max(c.y),
+        ) else {
+            continue;
+        };
+        bin(ch, &grid, bounds, id);
+        ch.drawn += 1;
+    }
+    Ok(())
+}
+
+/// The slow path of a triangle with a vertex outside near/far or the guard band: clip in
+/// homogeneous space, carrying the source barycentrics `(b1, b2)`, fan-triangulate, bin.
+/// Returns whether anything was binned.
+fn clip_triangle(
+    ch: &mut Chunk,
+    f: &Frame<'_, '_>,
+    mesh: &DrawMesh<'_>,
+    tri: [u32; 3],
+    id: u32,
+) -> bool {
+    let c = tri.map(|i| Viewport::transform(&f.vp, mesh.positions[i as usize]));
+    if !c.iter().all(|v| v.is_finite()) {
+        return false;
+    }
+    let codes = c.map(|v| f.view.outcode(v));
+    if codes[0] & codes[1] & codes[2] != 0 {
+        return false;
+    }
+    ch.tri_in.clear();
+    let bary = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+    for (v, a) in c.iter().zip(bary) {
+        ch.tri_in.push(ClipVert { c: *v, a });
+    }
+    f.view.clip(
+        codes[0] | codes[1] | codes[2],
+        &mut ch.tri_in,
+        &mut ch.tri_tmp,
+    );
+    let perspective = f.settings.interpolation == Interpolation::Perspective;
+    let mut sv = [SetupVert {
+        x: 0,
+        y: 0,
+        a: Vec4::ZERO,
+    }; 12];
+    let n = ch.tri_in.len();
+    if n < 3 || n > sv.len() {
+        return false;
+    }
+    for (o, v) in sv.iter_mut().zip(&ch.tri_in) {
+        let Some(s) = f.view.snap(v.c) else {
+            return false;
+        };
+        let [b1, b2] = v.a;
+        let a = if perspective {
+            Vec4::new(s.z, b1 * s.q, b2 * s.q, s.q)
+        } else {
+            Vec4::new(s.z, b1, b2, 1.0)
+        };
+        *o = SetupVert { x: s.x, y: s.y, a };
+    }
+    let p = |v: &SetupVert| (v.x, v.y);
+    let total: i64 = (1..n - 1)
+        .map(|i| orient(p(&sv[0]), p(&sv[i]), p(&sv[i + 1])))
+        .sum();
+    if total == 0 || (f.settings.cull_backfaces && total > 0) {
+        return false;
+    }
+    let mut any = false;
+    for i in 1..n - 1 {
+        let sub = [sv[0], sv[i], sv[i + 1]];
+        let o = orient(p(&sub[0]), p(&sub[1]), p(&sub[2]));
+        // Snapping can flip a sliver; it covers nothing worth keeping.
+        if o == 0 || (o > 0) != (total > 0) {
+            continue;
+        }
+        let xs = sub.map(|v| v.x);
+        let ys = sub.map(|v| v.y);
+        let Some(bounds) = sample_bounds(
+            &f.grid,
+            xs.into_iter().min().unwrap_or(0),
+            xs.into_iter().max().unwrap_or(0),
+            ys.into_iter().min().unwrap_or(0),
+            ys.into_iter().max().unwrap_or(0),
+        ) else {
+            continue;
+        };
+        let entry = CLIPPED_BIT | ch.clipped.len() as u32;
+        ch.clipped.push((sub, id));
+        bin(ch, &f.grid, bounds, entry);
+        any = true;
+    }
+    any
+}
+
+fn setup_polygons(
+    ch: &mut Chunk,
+    f: &Frame<'_, '_>,
+    mesh: &DrawMesh<'_>,
+    indices: &[u32],
+    offsets: &[u32],
+) -> Result<(), RasterError> {
+    let info = f.info[ch.mesh];
+    let nv = mesh.positions.len();
+    let verts = &f.verts[info.vert_base..info.vert_base + nv];
+    let mode = f.settings.shading;
+    let perspective = f.settings.interpolation == Interpolation::Perspective;
+    for i in ch.start..ch.end {
+        let (lo, hi) = (offsets[i], offsets[i + 1]);
+        if lo > hi || hi as usize > indices.len() {
+            return Err(RasterError::Offsets {
+                mesh: ch.mesh,
+                polygon: i,
+                start: lo,
+                end: hi,
+            });
+        }
+        let poly = &indices[lo as usize..hi as usize];
+        if let Some(&bad) = poly.iter().find(|&&v| v as usize >= nv) {
+            return Err(RasterError::Index {
+                mesh: ch.mesh,
+                what: "polygon",
+                element: i,
+                index: u64::from(bad),
+                len: nv,
+            });
+        }
+        if poly.len() < 3 {
+            continue;
+        }
+        let material = material_of(mesh, i);
+        ch.poly_in.clear();
+        let mut code_or = 0;
+        let mut code_and = u32::MAX;
+        let mut finite = true;
+        for &v in poly {
+            let v = v as usize;
+            let (p, n) = (mesh.positions[v], mesh.normals[v]);
+            let col = mesh.colors.map_or(Vec3::ONE, |c| c[v]);
+            // Lanes 0 and 1 are filled with z and q after projection.
+            let a = match mode {
+                ShadingMode::Flat => [Vec4::ZERO; 3],
+                ShadingMode::Gouraud => {
+                    let c = f.shader.shade(&tinted(material, col), p, n);
+                    [Vec4::ZERO, Vec4::ZERO, c.extend(0.0)]
+                }
+                ShadingMode::Phong => [
+                    Vec4::new(0.0, 0.0, p.x, p.y),
+                    Vec4::new(p.z, n.x, n.y, n.z),
+                    col.extend(0.0),
+                ],
+            };
+            let c = Viewport::transform(&f.vp, p);
+            finite &= c.is_finite();
+            if verts[v].needs_clip() {
+                let code = f.view.outcode(c);
+                code_or |= code;
+                code_and &= code;
+            } else {
+                code_and = 0;
+            }
+            ch.poly_in.push(ClipVert { c, a });
+        }
+        if !finite || code_and != 0 {
+            continue;
+        }
+        if code_or != 0 {
+            f.view.clip(code_or, &mut ch.poly_in, &mut ch.poly_tmp);
+        }
+        let start = ch.pverts.len();
+        let mut ok = true;
+        for v in &ch.poly_in {
+            let Some(s) = f.view.snap(v.c) else {
+                ok = false;
+                break;
+            };
+            let q = if perspective { s.q } else { 1.0 };
+            let mut a = [v.a[0] * q, v.a[1] * q, v.a[2] * q];
+            a[0].x = s.z;
+            a[0].y = q;
+            ch.pverts.push(PolyVert { x: s.x, y: s.y, a });
+        }
+        let pv = &ch.pverts[start..];
+        if !ok || pv.len() < 3 {
+            ch.pverts.truncate(start);
+            continue;
+        }
+        // Shoelace sum in window space: negative for front faces (counter-clockwise in NDC).
+        let area: i128 = (0..pv.len())
+            .map(|k| {
+                let (p, q) = (pv[k], pv[(k + 1) % pv.len()]);
+                i128::from(p.x) * i128::from(q.y) - i128::from(q.x) * i128::from(p.y)
+            })
+            .sum();
+        let bounds = pv
+            .iter()
+            .fold((i32::MAX, i32::MIN, i32::MAX, i32::MIN), |b, v| {
+                (b.0.min(v.x), b.1.max(v.x), b.2.min(v.y), b.3.max(v.y))
+            });
+        let bounds = sample_bounds(&f.grid, bounds.0, bounds.1, bounds.2, bounds.3);
+        let (Some(bounds), false) = (bounds, area == 0 || (f.settings.cull_backfaces && area > 0))
+        else {
+            ch.pverts.truncate(start);
+            continue;
+        };
+        let entry = ch.polys.len() as u32;
+        ch.polys.push(PolyRec {
+            start: start as u32,
+            len: (ch.pverts.len() - start) as u32,
+            mesh: ch.mesh as u32,
+            face: i as u32,
+        });
+        bin(ch, &f.grid, bounds, entry);
+        ch.drawn += 1;
+    }
+    Ok(())
+}
+
+/// Pass 1 of one tile: every binned primitive, in submission order.
+/// Returns the number of samples shaded during scan conversion (polygons).
+fn raster_tile(
+    s: &mut TileScratch,
+    f: &Frame<'_, '_>,
+    chunks: &[Chunk],
+    tile: &Tile,
+    tx: usize,
+    ty: usize,
+    count: bool,
+) -> usize {
+    let t = ty * f.grid.ntx + tx;
+    s.clear(tile.len(), count);
+    let perspective = f.settings.interpolation == Interpolation::Perspective;
+    let mut shaded = 0;
+    for ch in chunks {
+        let entries = &ch.bins[t];
+        if entries.is_empty() {
+            continue;
+        }
+        let mesh = &f.meshes[ch.mesh];
+        let info = f.info[ch.mesh];
+        match mesh.primitives {
+            Primitives::Triangles { triangles, .. } => {
+                for &e in entries {
+                    if e & CLIPPED_BIT != 0 {
+                        let (v, id) = &ch.clipped[(e & !CLIPPED_BIT) as usize];
+                        raster_triangle(s, tile, v, *id, count);
+                        continue;
+                    }
+                    let tri = triangles[(e - info.prim_base) as usize];
+                    let [a, b, c] = tri.map(|i| f.verts[info.vert_base + i as usize]);
+                    let v = if perspective {
+                        [
+                            SetupVert {
+                                x: a.x,
+                                y: a.y,
+                                a: Vec4::new(a.z, 0.0, 0.0, a.q),
+                            },
+                            SetupVert {
+                                x: b.x,
+                                y: b.y,
+                                a: Vec4::new(b.z, b.q, 0.0, b.q),
+                            },
+                            SetupVert {
+                                x: c.x,
+                                y: c.y,
+                                a: Vec4::new(c.z, 0.0, c.q, c.q),
+                            },
+                        ]
+                    } else {
+                        [
+                            SetupVert {
+                                x: a.x,
+                                y: a.y,
+                                a: Vec4::new(a.z, 0.0, 0.0, 1.0),
+                            },
+                            SetupVert {
+                                x: b.x,
+                                y: b.y,
+                                a: Vec4::new(b.z, 1.0, 0.0, 1.0),
+                            },
+                            SetupVert {
+                                x: c.x,
+                                y: c.y,
+                                a: Vec4::new(c.z, 0.0, 1.0, 1.0),
+                            },
+                        ]
+                    };
+                    raster_triangle(s, tile, &v, e, count);
+                }
+            }
+            Primitives::Polygons { .. } => {
+                for &e in entries {
+                    let rec = ch.polys[e as usize];
+                    let verts = &ch.pverts[rec.start as usize..(rec.start + rec.len) as usize];
+                    shaded += polygon_into_tile(s, f, tile, &rec, verts, count);
+                }
+            }
+        }
+    }
+    if count { 0 } else { shaded }
+}
+
+fn polygon_into_tile(
+    s: &mut TileScratch,
+    f: &Frame<'_, '_>,
+    tile: &Tile,
+    rec: &PolyRec,
+    verts: &[PolyVert],
+    count: bool,
+) -> usize {
+    let mesh = &f.meshes[rec.mesh as usize];
+    let face = rec.face as usize;
+    let mode = f.settings.shading;
+    let flat = f
+        .face_colors
+        .get(f.info[rec.mesh as usize].face_base + face)
+        .copied();
+    let material = material_of(mesh, face);
+    let shader = f.shader;
+    raster_polygon(s, tile, verts, count, |a| {
+        let inv_q = 1.0 / a[0].y;
+        match mode {
+            ShadingMode::Flat => flat.unwrap_or(Vec3::ZERO),
+            ShadingMode::Gouraud => a[2].truncate() * inv_q,
+            ShadingMode::Phong => {
+                let p = Vec3::new(a[0].z, a[0].w, a[1].x) * inv_q;
+                let n = (Vec3::new(a[1].y, a[1].z, a[1].w) * inv_q).normalize_or_zero();
+                let col = a[2].truncate() * inv_q;
+                shader.shade(&tinted(material, col), p, n)
+            }
+        }
+    })
+}
+
+/// The source triangle of the last deferred sample, fetched once for the samples that follow.
+#[derive(Default)]
+struct ShadeCache {
+    id: u32,
+    valid: bool,
+    p: [Vec3; 3],
+    n: [Vec3; 3],
+    c: [Vec3; 3],
+    material: Option<Material>,
+    flat: Vec3,
+}
+
+impl ShadeCache {
+    fn load(&mut self, f: &Frame<'_, '_>, id: u32) {
+        let m = f.info.partition_point(|i| i.prim_base <= id) - 1;
+        let (mesh, info) = (&f.meshes[m], f.info[m]);
+        let t = (id - info.prim_base) as usize;
+        let Primitives::Triangles {
+            triangles,
+            source_face,
+        } = mesh.primitives
+        else {
+            unreachable!("deferred samples come from triangles");
+        };
+        let tri = triangles[t];
+        let face = source_face[t] as usize;
+        match f.settings.shading {
+            ShadingMode::Flat => self.flat = f.face_colors[info.face_base + face],
+            ShadingMode::Gouraud => {
+                self.c = match info.corner_base {
+                    Some(base) => f.corner_colors[base + t],
+                    None => tri.map(|v| f.vert_colors[info.vert_base + v as usize]),
+                };
+            }
+            ShadingMode::Phong => {
+                self.p = tri.map(|v| mesh.positions[v as usize]);
+                self.n = tri.map(|v| mesh.normals[v as usize]);
+                self.c = tri.map(|v| mesh.colors.map_or(Vec3::ONE, |c| c[v as usize]));
+                self.material = Some(*material_of(mesh, face));
+            }
+        }
+        self.id = id;
+        self.valid = true;
+    }
+
+    /// Pass 2 for one sample: `b1 = (b1/w) / (1/w)`, `b2` likewise, `b0 = 1 - b1 - b2`, then the
+    /// attributes `A = b0 A0 + b1 A1 + b2 A2` and the shading mode's colour.
+    #[inline]
+    fn shade(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> Vec3 {
+        if !self.valid || self.id != id {
+            self.load(f, id);
+        }
+        let inv_q = 1.0 / a.w;
+        let (b1, b2) = (a.y * inv_q, a.z * inv_q);
+        let b0 = 1.0 - b1 - b2;
+        match f.settings.shading {
+            ShadingMode::Flat => self.flat,
+            ShadingMode::Gouraud => self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2,
+            ShadingMode::Phong => {
+                let p = self.p[0] * b0 + self.p[1] * b1 + self.p[2] * b2;
+                let n = (self.n[0] * b0 + self.n[1] * b1 + self.n[2] * b2).normalize_or_zero();
+                let c = self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2;
+                let m = self
+                    .material
+                    .as_ref()
+                    .map_or_else(Material::default, |m| tinted(m, c));
+                f.shader.shade(&m, p, n)
+            }
+        }
+    }
+}
+
+/// Pass 2 and resolve of one tile into its band of the framebuffer: each pixel is the mean of
+/// its S x S samples (uncovered ones count as the background), alpha the covered fraction.
+/// Returns the number of samples shaded.
+fn resolve_tile(
+    s: &TileScratch,
+    f: &Frame<'_, '_>,
+    tile: &Tile,
+    out: &mut [[f32; 4]],
+    width: usize,
+    ss: usize,
+    bg: Vec3,
+    cache: &mut ShadeCache,
+) -> usize {
+    let tw = tile.width();
+    let px0 = tile.x0 as usize / ss;
+    let px1 = tile.x1 as usize / ss;
+    let rows = (tile.y1 - tile.y0) as usize / ss;
+    let inv = 1.0 / (ss * ss) as f32;
+    let mut shaded = 0;
+    for py in 0..rows {
+        for px in px0..px1 {
+            let mut sum = Vec3::ZERO;
+            let mut covered = 0u32;
+            for sy in 0..ss {
+                let base = (py * ss + sy) * tw + (px - px0) * ss;
+                for k in base..base + ss {
+                    let id = s.ids[k];
+                    let zpq = s.zpq[k];
+                    sum += match id {
+                        EMPTY => continue,
+                        FORWARD => Vec3::new(zpq.y, zpq.z, zpq.w),
+                        _ => {
+                            shaded += 1;
+                            cache.shade(f, id, zpq)
+                        }
+                    };
+                    covered += 1;
+                }
+            }
+            let n_bg = (ss * ss) as u32 - covered;
+            let c = (sum + bg * n_bg as f32) * inv;
+            out[py * width + px] = [c.x, c.y, c.z, covered as f32 * inv];
+        }
+    }
+    shaded
+}
