@@ -1,0 +1,591 @@
+//! The pipeline: meshes loaded, moved to world space, normals and materials resolved once, so
+//! that [`Prepared::render`] only draws.
+
+use std::collections::HashMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use glam::{Mat4, Vec3};
+use illum_image::Image;
+use illum_lighting::{Light, Lighting, Material};
+use illum_mesh::{Aabb, LoadOptions, Mesh, Model, ModelMaterial, shapes};
+use illum_raster::{Camera, DrawMesh, Primitives, Renderer, Settings};
+
+use crate::model::{
+    file_camera, file_light, frame_bounds, gltf_material, mtl_material, rig_lights,
+};
+use crate::spec::{
+    Builtin, LightSpec, MeshSource, NormalsMode, ObjectSpec, PolygonMode, default_material,
+};
+use crate::{Scene, SceneError};
+
+/// One object ready to draw: world-space arrays in the layout the rasterizer reads.
+struct Object {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    colors: Option<Vec<Vec3>>,
+    triangles: Vec<[u32; 3]>,
+    source_face: Vec<u32>,
+    /// Polygon corners and offsets, kept only for `polygons = "scanline"`.
+    indices: Vec<u32>,
+    offsets: Vec<u32>,
+    scanline: bool,
+    face_normals: Vec<Vec3>,
+    face_centroids: Vec<Vec3>,
+    face_materials: Vec<u32>,
+    materials: Vec<Material>,
+    triangle_count: usize,
+    polygon_count: usize,
+}
+
+impl Object {
+    fn draw(&self) -> DrawMesh<'_> {
+        DrawMesh {
+            positions: &self.positions,
+            normals: &self.normals,
+            colors: self.colors.as_deref(),
+            primitives: if self.scanline {
+                Primitives::Polygons {
+                    indices: &self.indices,
+                    offsets: &self.offsets,
+                }
+            } else {
+                Primitives::Triangles {
+                    triangles: &self.triangles,
+                    source_face: &self.source_face,
+                }
+            },
+            face_normals: &self.face_normals,
+            face_centroids: &self.face_centroids,
+            face_materials: &self.face_materials,
+            materials: &self.materials,
+        }
+    }
+}
+
+/// A material of the prepared scene, for `illum info`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaterialInfo {
+    /// The object (0-based) that uses it.
+    pub object: usize,
+    /// Its name in the file, `scene` for an object's `material`, `default` otherwise.
+    pub name: String,
+    /// The coefficients used.
+    pub material: Material,
+}
+
+/// A light of the prepared scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LightInfo {
+    /// `light 1` for scene lights, the file's name for KHR lights, `rig key` etc. for the rig.
+    pub name: String,
+    /// The light used.
+    pub light: Light,
+}
+
+/// A camera found in a model file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraInfo {
+    /// Its name in the file, or `camera <index>`.
+    pub name: String,
+    /// As a look-at camera in world space.
+    pub camera: Camera,
+}
+
+/// What `illum info` prints: counts, bounds, materials, lights and cameras.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneInfo {
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Supersampling per axis.
+    pub samples: u32,
+    /// Number of objects.
+    pub objects: usize,
+    /// Number of vertices over all objects.
+    pub vertices: usize,
+    /// Triangles after triangulation.
+    pub triangles: usize,
+    /// Source polygons.
+    pub polygons: usize,
+    /// World-space bounds of all objects.
+    pub bounds: Aabb,
+    /// Materials per object.
+    pub materials: Vec<MaterialInfo>,
+    /// Lights used.
+    pub lights: Vec<LightInfo>,
+    /// Cameras found in model files.
+    pub cameras: Vec<CameraInfo>,
+    /// The camera used.
+    pub camera: Camera,
+    /// Where the camera comes from: `scene`, `file: <name>` or `automatic`.
+    pub camera_source: String,
+}
+
+impl fmt::Display for SceneInfo {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "image: {}x{}, {} samples per axis",
+            self.width, self.height, self.samples
+        )?;
+        writeln!(
+            f,
+            "objects: {}, vertices: {}, polygons: {}, triangles: {}",
+            self.objects, self.vertices, self.polygons, self.triangles
+        )?;
+        writeln!(f, "bounds: {} .. {}", self.bounds.min, self.bounds.max)?;
+        writeln!(f, "materials: {}", self.materials.len())?;
+        for m in &self.materials {
+            let mat = &m.material;
+            writeln!(
+                f,
+                "  object {} {}: ka {} kd {} ks {} n {}",
+                m.object + 1,
+                m.name,
+                mat.ka,
+                mat.kd,
+                mat.ks,
+                mat.n
+            )?;
+        }
+        writeln!(f, "lights: {}", self.lights.len())?;
+        for l in &self.lights {
+            writeln!(f, "  {}: {:?}", l.name, l.light)?;
+        }
+        writeln!(f, "cameras in files: {}", self.cameras.len())?;
+        for c in &self.cameras {
+            writeln!(
+                f,
+                "  {}: eye {} target {} fov_y {}",
+                c.name, c.camera.eye, c.camera.target, c.camera.fov_y_deg
+            )?;
+        }
+        let c = &self.camera;
+        write!(
+            f,
+            "camera ({}): eye {} target {} up {} fov_y {} near {} far {}",
+            self.camera_source, c.eye, c.target, c.up, c.fov_y_deg, c.near, c.far
+        )
+    }
+}
+
+/// Meshes loaded, transformed to world space, normals computed, materials resolved: ready for
+/// many frames.
+pub struct Prepared {
+    objects: Vec<Object>,
+    camera: Camera,
+    lighting: Lighting,
+    settings: Settings,
+    origin: PathBuf,
+    info: SceneInfo,
+}
+
+impl fmt::Debug for Prepared {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Prepared")
+            .field("origin", &self.origin)
+            .field("info", &self.info)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The error prefix of an object: `scene.toml:14:8: `, or nothing for a model shown alone.
+fn object_prefix(scene: &Scene, index: usize, object: &ObjectSpec) -> String {
+    if let MeshSource::File(p) = &object.mesh
+        && scene.model.is_some()
+        && p == &scene.origin
+    {
+        return String::new();
+    }
+    match object.place {
+        Some(place) => format!("{}:{place}: ", scene.origin.display()),
+        None => format!("{}: object {}: ", scene.origin.display(), index + 1),
+    }
+}
+
+fn builtin_mesh(b: Builtin, segments: u32) -> Result<Mesh, illum_mesh::MeshError> {
+    match b {
+        Builtin::Sphere => shapes::sphere(segments),
+        Builtin::Cube => Ok(shapes::cube()),
+        Builtin::Torus => shapes::torus(segments),
+        Builtin::Plane => Ok(shapes::plane()),
+        Builtin::Teapot => shapes::teapot(segments),
+        Builtin::Grid => shapes::grid(segments, segments),
+    }
+}
+
+fn model_material(m: &ModelMaterial) -> (String, Material) {
+    match m {
+        ModelMaterial::Mtl(m) => (m.name.clone(), mtl_material(m)),
+        ModelMaterial::Gltf(g) => (
+            g.name.clone().unwrap_or_else(|| "unnamed".to_owned()),
+            gltf_material(g),
+        ),
+    }
+}
+
+/// Loads a model once per path.
+fn load_model<'c>(
+    cache: &'c mut HashMap<PathBuf, Model>,
+    path: &Path,
+) -> Result<&'c Model, illum_mesh::MeshError> {
+    if !cache.contains_key(path) {
+        let model = illum_mesh::load(path, &LoadOptions::default())?;
+        cache.insert(path.to_path_buf(), model);
+    }
+    Ok(&cache[path])
+}
+
+/// Builds one object: geometry, world transform, normals, primitives, materials.
+fn prepare_object(
+    scene: &Scene,
+    index: usize,
+    spec: &ObjectSpec,
+    cache: &mut HashMap<PathBuf, Model>,
+    infos: &mut Vec<MaterialInfo>,
+) -> Result<(Object, Option<Model>), SceneError> {
+    let mesh_err = |source| SceneError::Mesh {
+        prefix: object_prefix(scene, index, spec),
+        source,
+    };
+    let (mut mesh, file_materials, model) = match &spec.mesh {
+        MeshSource::Builtin(b) => (
+            builtin_mesh(*b, spec.segments).map_err(mesh_err)?,
+            Vec::new(),
+            None,
+        ),
+        MeshSource::File(path) => {
+            let model = load_model(cache, path).map_err(mesh_err)?;
+            let materials: Vec<(String, Material)> =
+                model.materials.iter().map(model_material).collect();
+            (model.mesh.clone(), materials, Some(model.clone()))
+        }
+    };
+    // On "auto", builtins take smooth normals (their analytic ones only on "file").
+    let is_file = matches!(spec.mesh, MeshSource::File(_));
+    mesh.validate().map_err(mesh_err)?;
+    mesh.transform(spec.transform.matrix());
+
+    // Normals are computed in world space, after the transform, from the world-space geometry.
+    mesh = match spec.normals {
+        NormalsMode::Auto if is_file && mesh.normals.is_some() => mesh,
+        NormalsMode::Auto | NormalsMode::Smooth => mesh.with_smooth_normals(),
+        NormalsMode::Face => mesh.with_face_normals(),
+        NormalsMode::File => {
+            if mesh.normals.is_none() {
+                let message = "the mesh has no normals (normals = \"file\"); use \"auto\", \"smooth\" or \"face\"";
+                return Err(match spec.place {
+                    Some(place) => SceneError::Invalid {
+                        file: scene.origin.clone(),
+                        place,
+                        message: message.to_owned(),
+                    },
+                    None => SceneError::input(&scene.origin, message),
+                });
+            }
+            mesh
+        }
+    };
+    let normals: Vec<Vec3> = mesh
+        .normals
+        .take()
+        .unwrap_or_default()
+        .into_iter()
+        .map(|n| n.normalize_or_zero())
+        .collect();
+
+    // Materials: the object's overrides all of the file's.
+    let (face_materials, materials) = if let Some(m) = spec.material {
+        infos.push(MaterialInfo {
+            object: index,
+            name: "scene".to_owned(),
+            material: m,
+        });
+        (vec![0; mesh.face_count()], vec![m])
+    } else {
+        let mut materials: Vec<Material> = Vec::with_capacity(file_materials.len().max(1));
+        for (name, m) in &file_materials {
+            infos.push(MaterialInfo {
+                object: index,
+                name: name.clone(),
+                material: *m,
+            });
+            materials.push(*m);
+        }
+        let face_materials = mesh.face_materials().to_vec();
+        let needed = face_materials.iter().max().map_or(1, |&m| m as usize + 1);
+        if materials.len() < needed {
+            infos.push(MaterialInfo {
+                object: index,
+                name: "default".to_owned(),
+                material: default_material(),
+            });
+            materials.resize(needed, default_material());
+        }
+        (face_materials, materials)
+    };
+
+    let scanline = scene.shading.polygons == PolygonMode::Scanline;
+    let (triangles, source_face) = if scanline {
+        (Vec::new(), Vec::new())
+    } else {
+        let t = mesh.triangulate();
+        (t.triangles, t.source_face)
+    };
+    let (indices, offsets) = if scanline {
+        (mesh.indices().to_vec(), mesh.face_offsets().to_vec())
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    let colors = mesh
+        .colors
+        .as_ref()
+        .map(|c| c.iter().map(|v| v.truncate()).collect());
+    let object = Object {
+        triangle_count: mesh.triangle_count(),
+        polygon_count: mesh.face_count(),
+        face_normals: mesh.face_normals(),
+        face_centroids: mesh.face_centroids(),
+        positions: std::mem::take(&mut mesh.positions),
+        normals,
+        colors,
+        triangles,
+        source_face,
+        indices,
+        offsets,
+        scanline,
+        face_materials,
+        materials,
+    };
+    Ok((object, model))
+}
+
+fn bounds_of(objects: &[Object]) -> Aabb {
+    let mut min = Vec3::splat(f32::INFINITY);
+    let mut max = Vec3::splat(f32::NEG_INFINITY);
+    for p in objects.iter().flat_map(|o| o.positions.iter()) {
+        min = min.min(*p);
+        max = max.max(*p);
+    }
+    Aabb { min, max }
+}
+
+impl Prepared {
+    /// Loads and prepares every object of `scene`, chooses the camera and the lights, and checks
+    /// the frame's limits. All the work that does not depend on the frame happens here.
+    pub fn new(scene: &Scene) -> Result<Self, SceneError> {
+        let origin = &scene.origin;
+        scene
+            .image
+            .check_limits()
+            .map_err(|m| SceneError::input(origin, m))?;
+
+        let mut cache = HashMap::new();
+        let mut objects = Vec::with_capacity(scene.objects.len());
+        let mut materials = Vec::new();
+        // Model files with their object's matrix, for their cameras and lights.
+        let mut models: Vec<(Model, Mat4)> = Vec::new();
+        for (i, spec) in scene.objects.iter().enumerate() {
+            let (object, model) = prepare_object(scene, i, spec, &mut cache, &mut materials)?;
+            objects.push(object);
+            if let Some(model) = model {
+                models.push((model, spec.transform.matrix()));
+            }
+        }
+        let bounds = bounds_of(&objects);
+        let aspect = scene.image.width as f32 / scene.image.height as f32;
+
+        let mut cameras = Vec::new();
+        let mut camera_specs = Vec::new();
+        for (model, m) in &models {
+            for (i, c) in model.cameras.iter().enumerate() {
+                let spec = file_camera(c, *m, &bounds);
+                camera_specs.push((c.name.clone(), i));
+                cameras.push(CameraInfo {
+                    name: c.name.clone().unwrap_or_else(|| format!("camera {i}")),
+                    camera: spec.to_camera(),
+                });
+            }
+        }
+        let (camera, camera_source) = match (&scene.camera, &scene.model) {
+            (Some(c), _) => (c.to_camera(), "scene".to_owned()),
+            (None, model) => {
+                let wanted = model.as_ref().and_then(|m| m.camera.as_deref());
+                let chosen = match wanted {
+                    None => cameras.first(),
+                    Some(w) => {
+                        let found = camera_specs
+                            .iter()
+                            .position(|(name, _)| name.as_deref() == Some(w))
+                            .or_else(|| w.parse::<usize>().ok().filter(|&i| i < cameras.len()));
+                        match found {
+                            Some(i) => cameras.get(i),
+                            None => {
+                                let names: Vec<&str> =
+                                    cameras.iter().map(|c| c.name.as_str()).collect();
+                                return Err(SceneError::input(
+                                    origin,
+                                    format!(
+                                        "no camera {w:?} in the model (it has {}: {})",
+                                        cameras.len(),
+                                        if names.is_empty() {
+                                            "none".to_owned()
+                                        } else {
+                                            names.join(", ")
+                                        }
+                                    ),
+                                ));
+                            }
+                        }
+                    }
+                };
+                match chosen {
+                    Some(c) => (c.camera, format!("file: {}", c.name)),
+                    None => (
+                        frame_bounds(&bounds, aspect, crate::CameraSpec::default().fov_y)
+                            .to_camera(),
+                        "automatic".to_owned(),
+                    ),
+                }
+            }
+        };
+        camera.validate().map_err(|source| SceneError::Raster {
+            file: origin.clone(),
+            source,
+        })?;
+
+        let mut lights: Vec<LightInfo> = scene
+            .lights
+            .iter()
+            .enumerate()
+            .map(|(i, l)| LightInfo {
+                name: format!("light {}", i + 1),
+                light: LightSpec::to_light(l),
+            })
+            .collect();
+        if scene.model.is_some() && lights.is_empty() {
+            for (model, m) in &models {
+                for (i, l) in model.lights.iter().enumerate() {
+                    if let Some(light) = file_light(l, *m) {
+                        let name = l.name.clone().unwrap_or_else(|| format!("light {i}"));
+                        lights.push(LightInfo {
+                            name: format!("file {name}"),
+                            light,
+                        });
+                    }
+                }
+            }
+            if lights.is_empty() {
+                lights = rig_lights(camera.eye, camera.target, camera.up)
+                    .into_iter()
+                    .map(|(name, light)| LightInfo { name, light })
+                    .collect();
+            }
+        }
+        let lighting = Lighting {
+            ambient: scene.ambient,
+            lights: lights.iter().map(|l| l.light).collect(),
+            specular: scene.shading.specular,
+        };
+        lighting
+            .validate()
+            .map_err(|e| SceneError::input(origin, e.to_string()))?;
+
+        let settings = Settings {
+            width: scene.image.width,
+            height: scene.image.height,
+            samples: scene.image.samples,
+            background: scene.image.background,
+            shading: scene.shading.mode,
+            interpolation: scene.shading.interpolation,
+            cull_backfaces: scene.shading.cull_backfaces,
+        };
+        let info = SceneInfo {
+            width: settings.width,
+            height: settings.height,
+            samples: settings.samples,
+            objects: objects.len(),
+            vertices: objects.iter().map(|o| o.positions.len()).sum(),
+            triangles: objects.iter().map(|o| o.triangle_count).sum(),
+            polygons: objects.iter().map(|o| o.polygon_count).sum(),
+            bounds,
+            materials,
+            lights,
+            cameras,
+            camera,
+            camera_source,
+        };
+        Ok(Self {
+            objects,
+            camera,
+            lighting,
+            settings,
+            origin: origin.clone(),
+            info,
+        })
+    }
+
+    /// Renders one frame: linear RGB with alpha = coverage. Reuses `renderer`'s buffers; the only
+    /// allocations are the list of draw calls and the returned image.
+    pub fn render(&self, renderer: &mut Renderer) -> Result<Image, SceneError> {
+        let meshes: Vec<DrawMesh<'_>> = self.objects.iter().map(Object::draw).collect();
+        let frame = renderer
+            .render(&self.camera, &self.lighting, &meshes, &self.settings)
+            .map_err(|source| SceneError::Raster {
+                file: self.origin.clone(),
+                source,
+            })?;
+        Image::from_pixels(frame.width(), frame.height(), frame.pixels().to_vec())
+            .map_err(|e| SceneError::input(&self.origin, e.to_string()))
+    }
+
+    /// Triangles drawn per frame (after triangulation; polygons of n corners count n - 2).
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.info.triangles
+    }
+
+    /// Source polygons over all objects.
+    #[must_use]
+    pub fn polygon_count(&self) -> usize {
+        self.info.polygons
+    }
+
+    /// Counts, bounds, materials, lights and cameras, for `illum info`.
+    #[must_use]
+    pub fn info(&self) -> SceneInfo {
+        self.info.clone()
+    }
+
+    /// Image width.
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.settings.width
+    }
+
+    /// Image height.
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.settings.height
+    }
+
+    /// The camera used.
+    #[must_use]
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// The lighting used (ambient, lights, specular model).
+    #[must_use]
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
+    }
+
+    /// The frame settings used.
+    #[must_use]
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+}

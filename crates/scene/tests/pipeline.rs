@@ -1,0 +1,432 @@
+//! The whole pipeline: scene text or model file to image, checked against hand-computed pixels.
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use illum_raster::Renderer;
+use illum_scene::{ModelOptions, Overrides, Prepared, Scene, SceneError, ShadingMode, UpAxis};
+
+fn scene(text: &str) -> Scene {
+    Scene::from_toml_str(text, Path::new("test.toml")).unwrap()
+}
+
+fn render(scene: &Scene) -> illum_image::Image {
+    Prepared::new(scene)
+        .unwrap()
+        .render(&mut Renderer::new())
+        .unwrap()
+}
+
+fn assert_rgb(got: [f32; 4], want: Vec3, tol: f32) {
+    let g = Vec3::new(got[0], got[1], got[2]);
+    assert!(
+        (g - want).abs().max_element() <= tol,
+        "got {g}, want {want}"
+    );
+}
+
+/// Centre of a unit sphere seen from (0, 0, 5) and lit by a point light at the eye: there
+/// N = L = V = R = (0, 0, 1), so N.L = 1, R.V = 1 and I = Ka Ia + Il Kd + Il Ks, per channel.
+#[test]
+fn sphere_centre_lit_head_on_is_ka_ia_plus_il_kd_plus_il_ks() {
+    let ka = Vec3::new(0.6, 0.5, 0.4);
+    let kd = Vec3::new(0.3, 0.4, 0.5);
+    let ks = Vec3::new(0.2, 0.1, 0.3);
+    let ia = Vec3::new(0.3, 0.2, 0.1);
+    let il = Vec3::new(1.0, 0.8, 0.5);
+    let want = ka * ia + il * kd + il * ks;
+    for (mode, specular) in [("phong", "phong"), ("phong", "blinn"), ("gouraud", "phong")] {
+        let s = scene(&format!(
+            r#"
+[image]
+width = 33
+height = 33
+[shading]
+mode = "{mode}"
+specular = "{specular}"
+[ambient]
+intensity = [0.3, 0.2, 0.1]
+[[light]]
+position = [0.0, 0.0, 5.0]
+intensity = [1.0, 0.8, 0.5]
+[[object]]
+material = {{ ka = [0.6, 0.5, 0.4], kd = [0.3, 0.4, 0.5], ks = [0.2, 0.1, 0.3], n = 20 }}
+"#
+        ));
+        let image = render(&s);
+        let centre = image.get(16, 16);
+        assert_rgb(centre, want, 1e-4);
+        assert_eq!(centre[3], 1.0, "{mode}");
+        // The corners see the black background with zero coverage.
+        assert_eq!(image.get(0, 0), [0.0; 4]);
+        assert_eq!(image.get(32, 32), [0.0; 4]);
+    }
+}
+
+#[test]
+fn without_specular_the_centre_is_ka_ia_plus_il_kd() {
+    let s = scene(
+        "[image]\nwidth = 21\nheight = 21\n[[light]]\nposition = [0, 0, 5]\n[[object]]\nsegments = 64\nmaterial = { ka = 0.7, kd = 0.5, ks = 0.0 }\n",
+    );
+    let image = render(&s);
+    assert_rgb(image.get(10, 10), Vec3::splat(0.7 * 0.3 + 0.5), 1e-4);
+}
+
+#[test]
+fn empty_file_renders_a_lit_sphere() {
+    let s = scene("");
+    let prepared = Prepared::new(&s).unwrap();
+    assert_eq!((prepared.width(), prepared.height()), (640, 480));
+    // 32 columns, 16 stacks: 2 * 32 pole triangles + 14 * 32 quads.
+    assert_eq!(prepared.polygon_count(), 2 * 32 + 14 * 32);
+    assert_eq!(prepared.triangle_count(), 2 * 32 + 2 * 14 * 32);
+    let image = prepared.render(&mut Renderer::new()).unwrap();
+    let c = image.get(320, 240);
+    assert_eq!(c[3], 1.0);
+    // The light at (5, 5, 5) sees the front: the centre gets more than the ambient 0.6 * 0.3.
+    assert!(c[0] > 0.18 + 0.05, "{c:?}");
+    // The upper right (towards the light) is brighter than the lower left.
+    assert!(image.get(360, 200)[0] > image.get(280, 280)[0]);
+    assert_eq!(image.get(0, 0), [0.0; 4]);
+    let info = prepared.info();
+    assert_eq!(info.lights.len(), 1);
+    assert_eq!(info.camera_source, "scene");
+    assert!((info.bounds.max - Vec3::ONE).abs().max_element() < 1e-6);
+    assert!(info.to_string().contains("triangles: 960"), "{info}");
+}
+
+#[test]
+fn a_prepared_scene_renders_the_same_frame_twice() {
+    let mut s = scene("[[object]]\nmesh = \"torus\"\nrotate = [60, 0, 0]\n");
+    s.apply(&Overrides {
+        width: Some(64),
+        height: Some(48),
+        ..Overrides::default()
+    });
+    let p = Prepared::new(&s).unwrap();
+    let mut r = Renderer::new();
+    let a = p.render(&mut r).unwrap();
+    let b = p.render(&mut r).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.width(), 64);
+}
+
+#[test]
+fn overridden_limits_are_checked_before_rendering() {
+    let mut s = scene("");
+    s.apply(&Overrides {
+        width: Some(40_000),
+        ..Overrides::default()
+    });
+    let err = Prepared::new(&s).unwrap_err();
+    assert!(!err.is_io());
+    assert!(
+        err.to_string()
+            .starts_with("test.toml: image size 40000x480 exceeds"),
+        "{err}"
+    );
+    s.apply(&Overrides {
+        width: Some(640),
+        samples: Some(1000),
+        ..Overrides::default()
+    });
+    assert!(Prepared::new(&s).unwrap_err().to_string().contains("2^28"));
+}
+
+#[test]
+fn flat_scanline_and_face_normals_agree_on_a_plane() {
+    // A plane facing the camera under a directional light along -Z: N.L = 1 everywhere, and
+    // with ks = 0 every covered pixel is Ka Ia + Il Kd whatever the shading or polygon path.
+    let base = "[image]\nwidth = 31\nheight = 31\n[camera]\neye = [0, 0, 3]\n[[light]]\nkind = \"directional\"\ndirection = [0, 0, -1]\n[[object]]\nmesh = \"grid\"\nsegments = 3\nrotate = [90, 0, 0]\nmaterial = { ka = 0.5, kd = 0.25, ks = 0 }\n";
+    let want = Vec3::splat(0.5 * 0.3 + 0.25);
+    for extra in [
+        "[shading]\nmode = \"flat\"\n",
+        "[shading]\nmode = \"gouraud\"\npolygons = \"scanline\"\n",
+        "[shading]\npolygons = \"scanline\"\n",
+    ] {
+        let s = scene(&format!("{extra}{base}"));
+        let image = render(&s);
+        assert_rgb(image.get(15, 15), want, 1e-5);
+        assert_eq!(image.get(15, 15)[3], 1.0);
+    }
+    let mut s = scene(&format!("{base}normals = \"face\"\n"));
+    s.apply(&Overrides {
+        shading: Some(ShadingMode::Gouraud),
+        ..Overrides::default()
+    });
+    assert_rgb(render(&s).get(15, 15), want, 1e-5);
+}
+
+fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+const QUAD_OBJ: &str =
+    "mtllib quad.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nusemtl orange\nf 1 2 3 4\n";
+const QUAD_MTL: &str = "newmtl orange\nKa 0.2 0.1 0.05\nKd 0.8 0.4 0.2\nKs 0 0 0\nNs 10\n";
+
+/// A quad facing +Z with an MTL material, lit head-on by a directional light: I = Ka Ia + Il Kd.
+#[test]
+fn tiny_obj_with_mtl_renders_its_material() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "quad.obj", QUAD_OBJ.as_bytes());
+    write(dir.path(), "quad.mtl", QUAD_MTL.as_bytes());
+    let text = "[image]\nwidth = 41\nheight = 41\n[[light]]\nkind = \"directional\"\ndirection = [0, 0, -1]\nintensity = [1, 0.5, 0.25]\n[[object]]\nmesh = \"quad.obj\"\n";
+    let path = write(dir.path(), "scene.toml", text.as_bytes());
+    let s = Scene::load(&path, &ModelOptions::default()).unwrap();
+    let p = Prepared::new(&s).unwrap();
+    assert_eq!((p.polygon_count(), p.triangle_count()), (1, 2));
+    let image = p.render(&mut Renderer::new()).unwrap();
+    let want =
+        Vec3::new(0.2, 0.1, 0.05) * 0.3 + Vec3::new(1.0, 0.5, 0.25) * Vec3::new(0.8, 0.4, 0.2);
+    assert_rgb(image.get(20, 20), want, 1e-5);
+    // The quad's half-size 1 at distance 5 spans 1 / tan(20 deg) / 5 of the half-height: 11 px.
+    assert_rgb(image.get(20 + 9, 20 - 9), want, 1e-5);
+    assert_eq!(image.get(20 + 13, 20)[3], 0.0);
+    let info = p.info();
+    assert_eq!(info.materials.len(), 1);
+    assert_eq!(info.materials[0].name, "orange");
+    assert_eq!(info.materials[0].material.kd, Vec3::new(0.8, 0.4, 0.2));
+    assert_eq!(info.materials[0].material.n, 10.0);
+
+    // The scene's material overrides the file's.
+    let text = format!("{text}material = {{ ka = 0, kd = 0.5, ks = 0 }}\n");
+    let path = write(dir.path(), "scene2.toml", text.as_bytes());
+    let image = render(&Scene::load(&path, &ModelOptions::default()).unwrap());
+    assert_rgb(image.get(20, 20), Vec3::new(0.5, 0.25, 0.125), 1e-5);
+
+    // normals = "file" on an OBJ without normals: an error at the object's mesh key.
+    let text = "[[object]]\nmesh = \"quad.obj\"\nnormals = \"file\"\n";
+    let path = write(dir.path(), "scene3.toml", text.as_bytes());
+    let err = Prepared::new(&Scene::load(&path, &ModelOptions::default()).unwrap()).unwrap_err();
+    assert!(!err.is_io());
+    assert!(
+        err.to_string()
+            .starts_with(&format!("{}:2:8: the mesh has no normals", path.display())),
+        "{err}"
+    );
+
+    // A missing model: an I/O error placed at the object.
+    let text = "\n[[object]]\nmesh = \"nope.obj\"\n";
+    let path = write(dir.path(), "scene4.toml", text.as_bytes());
+    let err = Prepared::new(&Scene::load(&path, &ModelOptions::default()).unwrap()).unwrap_err();
+    assert!(err.is_io(), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with(&format!("{}:3:8: ", path.display())),
+        "{err}"
+    );
+}
+
+/// The quad as a glTF with an external buffer: 4 positions (48 bytes) then 6 u16 indices.
+fn quad_gltf(dir: &Path, extra_nodes: &str, extensions: &str, material: &str) -> PathBuf {
+    let mut bin = Vec::new();
+    for p in [
+        [-1.0f32, -1.0, 0.0],
+        [1.0, -1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [-1.0, 1.0, 0.0],
+    ] {
+        for c in p {
+            bin.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for i in [0u16, 1, 2, 0, 2, 3] {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    write(dir, "quad.bin", &bin);
+    let json = format!(
+        r#"{{
+  "asset": {{ "version": "2.0" }},
+  {extensions}
+  "scene": 0,
+  "scenes": [{{ "nodes": [0{extra_nodes_ids}] }}],
+  "nodes": [{{ "mesh": 0 }}{extra_nodes}],
+  "meshes": [{{ "primitives": [{{ "attributes": {{ "POSITION": 0 }}, "indices": 1, "material": 0 }}] }}],
+  "materials": [{material}],
+  "buffers": [{{ "uri": "quad.bin", "byteLength": 60 }}],
+  "bufferViews": [
+    {{ "buffer": 0, "byteOffset": 0, "byteLength": 48 }},
+    {{ "buffer": 0, "byteOffset": 48, "byteLength": 12 }}
+  ],
+  "accessors": [
+    {{ "bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0] }},
+    {{ "bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR" }}
+  ]
+}}"#,
+        extra_nodes_ids = if extra_nodes.is_empty() { "" } else { ", 1" },
+    );
+    write(dir, "quad.gltf", json.as_bytes())
+}
+
+const DIELECTRIC: &str = r#"{ "name": "paint", "pbrMetallicRoughness": { "baseColorFactor": [0.8, 0.4, 0.2, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0 } }"#;
+
+/// Base colour C = (0.8, 0.4, 0.2), metallic 0, roughness 1: Kd = Ka = C, Ks = 0.04, n = 1.
+/// Directional light along -Z; at the centre R = N = V so spec = 1: I = C Ia + Il (C + 0.04).
+#[test]
+fn tiny_gltf_in_a_scene_uses_the_documented_material_mapping() {
+    let dir = tempfile::tempdir().unwrap();
+    quad_gltf(dir.path(), "", "", DIELECTRIC);
+    let text = "[image]\nwidth = 41\nheight = 41\n[[light]]\nkind = \"directional\"\ndirection = [0, 0, -1]\n[[object]]\nmesh = \"quad.gltf\"\n";
+    let path = write(dir.path(), "scene.toml", text.as_bytes());
+    let p = Prepared::new(&Scene::load(&path, &ModelOptions::default()).unwrap()).unwrap();
+    let m = p.info().materials[0].material;
+    let c = Vec3::new(0.8, 0.4, 0.2);
+    assert_eq!((m.ka, m.kd, m.ks, m.n), (c, c, Vec3::splat(0.04), 1.0));
+    let image = p.render(&mut Renderer::new()).unwrap();
+    assert_rgb(image.get(20, 20), c * 0.3 + c + 0.04, 1e-4);
+}
+
+#[test]
+fn a_model_alone_is_framed_and_lit_by_the_rig() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = quad_gltf(dir.path(), "", "", DIELECTRIC);
+    let s = Scene::load(&path, &ModelOptions::default()).unwrap();
+    assert_eq!(s.camera, None);
+    assert!(s.lights.is_empty());
+    let p = Prepared::new(&s).unwrap();
+    let info = p.info();
+    assert_eq!(info.camera_source, "automatic");
+    // r = |(2, 2, 0)| / 2 = sqrt 2; 640 x 480 makes the vertical fov (40 deg) the narrower.
+    let d = 2f32.sqrt() / 20f32.to_radians().sin();
+    assert!(
+        (p.camera().eye - Vec3::new(0.0, 0.0, d)).length() < 1e-4,
+        "{}",
+        p.camera().eye
+    );
+    assert_eq!(p.camera().target, Vec3::ZERO);
+    let names: Vec<&str> = info.lights.iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(names, ["rig key", "rig fill", "rig rim"]);
+    let image = p.render(&mut Renderer::new()).unwrap();
+    assert_eq!(image.get(320, 240)[3], 1.0);
+    // The bounding sphere touches the top and bottom of the view: its great circle in the
+    // quad's plane projects to 240 cos(20 deg) px, the square's sides to that / sqrt 2 = 159.5 px.
+    assert_eq!(image.get(320 + 157, 240)[3], 1.0);
+    assert_eq!(image.get(320 + 161, 240)[3], 0.0);
+    assert_eq!(image.get(320, 240 - 157)[3], 1.0);
+    assert_eq!(image.get(320, 240 - 161)[3], 0.0);
+
+    // With a wide-enough narrow image, the horizontal fov decides.
+    let mut narrow = s.clone();
+    narrow.apply(&Overrides {
+        width: Some(100),
+        height: Some(400),
+        ..Overrides::default()
+    });
+    let p = Prepared::new(&narrow).unwrap();
+    let half_x = (0.25 * 20f32.to_radians().tan()).atan();
+    assert!((p.camera().eye.z - 2f32.sqrt() / half_x.sin()).abs() < 1e-3);
+
+    // Z up: the quad (in XY) is turned to face -Y... so from +Z it is seen edge-on: no coverage
+    // at the centre row but the automatic camera still frames its bounds.
+    let s = Scene::load(
+        &path,
+        &ModelOptions {
+            up: UpAxis::Z,
+            camera: None,
+        },
+    )
+    .unwrap();
+    let p = Prepared::new(&s).unwrap();
+    let b = p.info().bounds;
+    assert!(
+        (b.min - Vec3::new(-1.0, 0.0, -1.0)).abs().max_element() < 1e-6,
+        "{b:?}"
+    );
+    assert!(
+        (b.max - Vec3::new(1.0, 0.0, 1.0)).abs().max_element() < 1e-6,
+        "{b:?}"
+    );
+}
+
+#[test]
+fn a_model_with_a_camera_and_lights_uses_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let nodes = r#", { "camera": 0, "translation": [0, 0, 3] }, { "extensions": { "KHR_lights_punctual": { "light": 0 } } }"#;
+    let ext = r#""extensionsUsed": ["KHR_lights_punctual"],
+  "extensions": { "KHR_lights_punctual": { "lights": [{ "type": "directional", "intensity": 2.0, "color": [1.0, 0.5, 0.25] }] } },
+  "cameras": [{ "name": "cam", "type": "perspective", "perspective": { "yfov": 1.0, "znear": 0.5 } }],"#;
+    let path = quad_gltf(dir.path(), nodes, ext, DIELECTRIC);
+    // The light node is not in the scene list (only nodes 0 and 1 are): add it by hand.
+    let json = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("\"nodes\": [0, 1]", "\"nodes\": [0, 1, 2]");
+    std::fs::write(&path, json).unwrap();
+    let s = Scene::load(&path, &ModelOptions::default()).unwrap();
+    let mut s2 = s.clone();
+    s2.apply(&Overrides {
+        width: Some(41),
+        height: Some(41),
+        ..Overrides::default()
+    });
+    let p = Prepared::new(&s2).unwrap();
+    let info = p.info();
+    assert_eq!(info.camera_source, "file: cam");
+    assert_eq!(info.cameras.len(), 1);
+    assert!((p.camera().eye - Vec3::new(0.0, 0.0, 3.0)).length() < 1e-6);
+    assert!((p.camera().fov_y_deg - 1f32.to_degrees()).abs() < 1e-4);
+    assert_eq!(p.camera().near, 0.5);
+    assert_eq!(info.lights.len(), 1, "{:?}", info.lights);
+    // The light travels along the node's -Z: head-on, Il = 2 (1, 0.5, 0.25).
+    let c = Vec3::new(0.8, 0.4, 0.2);
+    let il = Vec3::new(2.0, 1.0, 0.5);
+    let image = p.render(&mut Renderer::new()).unwrap();
+    assert_rgb(image.get(20, 20), c * 0.15 + il * (c + 0.04), 1e-4);
+
+    // Choosing the camera by name or index; an unknown one is an input error.
+    for name in ["cam", "0"] {
+        let s = Scene::load(
+            &path,
+            &ModelOptions {
+                up: UpAxis::Y,
+                camera: Some(name.to_owned()),
+            },
+        )
+        .unwrap();
+        assert_eq!(Prepared::new(&s).unwrap().info().camera_source, "file: cam");
+    }
+    let s = Scene::load(
+        &path,
+        &ModelOptions {
+            up: UpAxis::Y,
+            camera: Some("other".to_owned()),
+        },
+    )
+    .unwrap();
+    let err = Prepared::new(&s).unwrap_err();
+    assert!(!err.is_io());
+    assert!(err.to_string().contains("no camera \"other\""), "{err}");
+}
+
+#[test]
+fn metallic_roughness_mapping() {
+    let dir = tempfile::tempdir().unwrap();
+    let metal = r#"{ "pbrMetallicRoughness": { "baseColorFactor": [0.9, 0.6, 0.3, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.5 } }"#;
+    let path = quad_gltf(dir.path(), "", "", metal);
+    let p = Prepared::new(&Scene::load(&path, &ModelOptions::default()).unwrap()).unwrap();
+    let m = p.info().materials[0].material;
+    assert_eq!(m.kd, Vec3::ZERO);
+    assert_eq!(m.ka, Vec3::ZERO);
+    assert_eq!(m.ks, Vec3::new(0.9, 0.6, 0.3));
+    // alpha = 0.25, n = 2 / 0.0625 - 2 = 30.
+    assert!((m.n - 30.0).abs() < 1e-4, "{}", m.n);
+}
+
+#[test]
+fn model_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = write(dir.path(), "bad.gltf", b"{ not json");
+    let s = Scene::load(&bad, &ModelOptions::default()).unwrap();
+    let err = Prepared::new(&s).unwrap_err();
+    assert!(!err.is_io(), "{err}");
+    assert!(
+        err.to_string().starts_with(&bad.display().to_string()),
+        "{err}"
+    );
+    assert!(matches!(err, SceneError::Mesh { .. }));
+    let obj = write(dir.path(), "bad.obj", b"v 0 0 0\nf 1 2 3\n");
+    let err = Prepared::new(&Scene::load(&obj, &ModelOptions::default()).unwrap()).unwrap_err();
+    assert!(!err.is_io(), "{err}");
+}
