@@ -1,6 +1,6 @@
 //! The polygon mesh, its normals, triangulation, welding and transforms.
 
-use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec3A, Vec4};
 use rayon::prelude::*;
 
 use crate::MeshError;
@@ -261,8 +261,25 @@ fn position_key(p: Vec3) -> [u32; 3] {
 /// `(b - v) x (a - v)`: the lecture's corner term for vertex `v` with previous corner `a` and next
 /// corner `b`; twice the area of triangle (v, b, a) along its normal.
 #[inline]
-fn corner_cross(a: Vec3, v: Vec3, b: Vec3) -> Vec3 {
+fn corner_cross<V: std::ops::Sub<Output = V> + Cross>(a: V, v: V, b: V) -> V {
     (b - v).cross(a - v)
+}
+
+/// The cross product, for [`corner_cross`] over `Vec3` and `Vec3A`.
+trait Cross: Copy {
+    fn cross(self, o: Self) -> Self;
+}
+impl Cross for Vec3 {
+    #[inline]
+    fn cross(self, o: Self) -> Self {
+        Vec3::cross(self, o)
+    }
+}
+impl Cross for Vec3A {
+    #[inline]
+    fn cross(self, o: Self) -> Self {
+        Vec3A::cross(self, o)
+    }
 }
 
 /// `n / |n|`, or `None` when `|n|` is zero, denormal-tiny or not finite.
@@ -596,27 +613,71 @@ impl Mesh {
             "weld map built for another mesh"
         );
         let ids = &weld.ids;
+        let mut acc = vec![Vec3A::ZERO; weld.unique];
+        if self.is_all_triangles() {
+            self.accumulate_triangles(ids, &mut acc);
+        } else {
+            self.accumulate_polygons(ids, &mut acc);
+        }
+        // Normalize in place; a zero vector marks "no usable sum".
+        let norm =
+            |n: &mut Vec3A| *n = try_normalize(Vec3::from(*n)).map_or(Vec3A::ZERO, Vec3A::from);
+        if acc.len() >= PAR_MIN_VERTICES {
+            acc.par_iter_mut().for_each(norm);
+        } else {
+            acc.iter_mut().for_each(norm);
+        }
+        if acc.contains(&Vec3A::ZERO) {
+            self.fill_fallback(ids, &mut acc);
+        }
+        let gather = |&id: &u32| Vec3::from(acc[id as usize]);
+        if ids.len() >= PAR_MIN_VERTICES {
+            ids.par_iter().map(gather).collect()
+        } else {
+            ids.iter().map(gather).collect()
+        }
+    }
+
+    /// True when every face has exactly three corners (offsets 0, 3, 6, ...).
+    fn is_all_triangles(&self) -> bool {
+        self.indices.len() == 3 * self.face_count()
+            && self
+                .offsets
+                .iter()
+                .enumerate()
+                .all(|(i, &o)| o as usize == 3 * i)
+    }
+
+    /// The corner sums of a pure triangle mesh: all three corner terms of a triangle equal
+    /// `(b - a) x (c - a)`, so it is computed once and added to the three welded positions.
+    fn accumulate_triangles(&self, ids: &[u32], acc: &mut [Vec3A]) {
         let p = &self.positions;
-        let mut acc = vec![Vec3::ZERO; weld.unique];
-        // One pass over the flat index buffer; triangles and quads get unrolled paths.
+        for t in self.indices.chunks_exact(3) {
+            let (i0, i1, i2) = (t[0] as usize, t[1] as usize, t[2] as usize);
+            let a = Vec3A::from(p[i0]);
+            let n = (Vec3A::from(p[i1]) - a).cross(Vec3A::from(p[i2]) - a);
+            acc[ids[i0] as usize] += n;
+            acc[ids[i1] as usize] += n;
+            acc[ids[i2] as usize] += n;
+        }
+    }
+
+    /// The corner sums of a general polygon mesh, with unrolled triangles and quads.
+    fn accumulate_polygons(&self, ids: &[u32], acc: &mut [Vec3A]) {
+        let p = &self.positions;
+        let at = |i: u32| Vec3A::from(p[i as usize]);
         for w in self.offsets.windows(2) {
             let f = &self.indices[w[0] as usize..w[1] as usize];
             match *f {
                 [i0, i1, i2] => {
-                    // All three corner terms of a triangle equal (b - a) x (c - a).
-                    let (a, b, c) = (p[i0 as usize], p[i1 as usize], p[i2 as usize]);
-                    let n = (b - a).cross(c - a);
+                    let a = at(i0);
+                    let n = (at(i1) - a).cross(at(i2) - a);
                     acc[ids[i0 as usize] as usize] += n;
                     acc[ids[i1 as usize] as usize] += n;
                     acc[ids[i2 as usize] as usize] += n;
                 }
                 [i0, i1, i2, i3] => {
-                    let (a, b, c, d) = (
-                        p[i0 as usize],
-                        p[i1 as usize],
-                        p[i2 as usize],
-                        p[i3 as usize],
-                    );
+                    let (a, b, c, d) = (at(i0), at(i1), at(i2), at(i3));
                     acc[ids[i0 as usize] as usize] += corner_cross(d, a, b);
                     acc[ids[i1 as usize] as usize] += corner_cross(a, b, c);
                     acc[ids[i2 as usize] as usize] += corner_cross(b, c, d);
@@ -625,42 +686,36 @@ impl Mesh {
                 _ => {
                     let k = f.len();
                     for c in 0..k {
-                        let a = p[f[(c + k - 1) % k] as usize];
-                        let v = p[f[c] as usize];
-                        let b = p[f[(c + 1) % k] as usize];
-                        acc[ids[f[c] as usize] as usize] += corner_cross(a, v, b);
+                        let a = at(f[(c + k - 1) % k]);
+                        let b = at(f[(c + 1) % k]);
+                        acc[ids[f[c] as usize] as usize] += corner_cross(a, at(f[c]), b);
                     }
                 }
             }
         }
-        let mut unit: Vec<Option<Vec3>> = if acc.len() >= PAR_MIN_VERTICES {
-            acc.par_iter().map(|&n| try_normalize(n)).collect()
-        } else {
-            acc.iter().map(|&n| try_normalize(n)).collect()
-        };
-        if unit.iter().any(Option::is_none) {
-            self.fill_fallback(ids, &mut unit);
-        }
-        let gather = |&id: &u32| unit[id as usize].unwrap_or(FALLBACK_NORMAL);
-        if ids.len() >= PAR_MIN_VERTICES {
-            ids.par_iter().map(gather).collect()
-        } else {
-            ids.iter().map(gather).collect()
-        }
     }
 
     /// Gives zero-sum positions the normal of their first non-degenerate face.
-    fn fill_fallback(&self, ids: &[u32], unit: &mut [Option<Vec3>]) {
+    /// Unused positions (still zero afterwards) get [`FALLBACK_NORMAL`].
+    fn fill_fallback(&self, ids: &[u32], unit: &mut [Vec3A]) {
         for (fi, f) in self.faces().enumerate() {
-            if f.iter().all(|&v| unit[ids[v as usize] as usize].is_some()) {
+            if f.iter()
+                .all(|&v| unit[ids[v as usize] as usize] != Vec3A::ZERO)
+            {
                 continue;
             }
             let n = self.face_normal(fi);
             if n != Vec3::ZERO {
                 for &v in f {
-                    unit[ids[v as usize] as usize].get_or_insert(n);
+                    let u = &mut unit[ids[v as usize] as usize];
+                    if *u == Vec3A::ZERO {
+                        *u = n.into();
+                    }
                 }
             }
+        }
+        for u in unit.iter_mut().filter(|u| **u == Vec3A::ZERO) {
+            *u = FALLBACK_NORMAL.into();
         }
     }
 

@@ -207,8 +207,8 @@ pub fn torus(segments: u32) -> Result<Mesh, MeshError> {
 /// `n x m` quads (n along X, m along Z) covering [-1, 1]^2 in the XZ plane, facing +Y.
 ///
 /// Vertex `j (n+1) + i` (`i = 0..=n`, `j = 0..=m`) is at `(-1 + 2 i / n, 0, 1 - 2 j / m)`; quad
-/// `(i, j)` (j-major) is `(v(i,j), v(i+1,j), v(i+1,j+1), v(i,j+1))`, so `grid(1, 1)` equals
-/// [`plane`]. File normals +Y.
+/// `(i, j)` (j-major) is `(v(i,j), v(i+1,j), v(i+1,j+1), v(i,j+1))`, so `grid(1, 1)`'s face
+/// has the corners of [`plane`]'s. File normals +Y.
 pub fn grid(n: u32, m: u32) -> Result<Mesh, MeshError> {
     check("grid", "n", n, 1)?;
     check("grid", "m", m, 1)?;
