@@ -70,22 +70,57 @@ fn srgb_decode_f64(encoded: f64) -> f64 {
     }
 }
 
-/// `THRESHOLDS[k]` = the linear value whose sRGB encoding is `(k + 0.5) / 255`, the rounding boundary
-/// between 8-bit codes `k` and `k + 1`.
-static THRESHOLDS: LazyLock<[f64; 255]> =
-    LazyLock::new(|| std::array::from_fn(|k| srgb_decode_f64((k as f64 + 0.5) / 255.0)));
+/// Exact linear-to-8-bit sRGB quantiser.
+///
+/// `thresholds[k]` is the linear value whose sRGB encoding is `(k + 0.5) / 255`, the rounding boundary
+/// between codes `k` and `k + 1` (decoded once, in `f64`). Since the encoding is monotonic, the code of
+/// `L` is the number of thresholds at or below `L`. `start[i]` is that count at `L = i / BUCKETS`, so a
+/// lookup starts there and steps over at most one threshold (the curve's steepest slope, 255 * 12.92
+/// codes per unit near 0, is below one code per bucket).
+struct Quantiser {
+    thresholds: [f64; 255],
+    start: Box<[u8]>,
+}
+
+const BUCKETS: usize = 4096;
+
+static QUANTISER: LazyLock<Quantiser> = LazyLock::new(|| {
+    let thresholds = std::array::from_fn(|k| srgb_decode_f64((k as f64 + 0.5) / 255.0));
+    let start = (0..BUCKETS)
+        .map(|i| {
+            let x = i as f64 / BUCKETS as f64;
+            thresholds.partition_point(|&t| t <= x) as u8
+        })
+        .collect();
+    Quantiser { thresholds, start }
+});
+
+impl Quantiser {
+    #[inline]
+    fn code(&self, linear: f32) -> u8 {
+        let x = f64::from(linear);
+        if x.is_nan() || x <= 0.0 {
+            return 0;
+        }
+        if x >= 1.0 {
+            return 255;
+        }
+        let mut code = self.start[(x * BUCKETS as f64) as usize];
+        while code < 255 && self.thresholds[code as usize] <= x {
+            code += 1;
+        }
+        code
+    }
+}
 
 /// Linear value to an 8-bit sRGB code: `round(255 * srgb_encode(min(max(L, 0), 1)))`, so 0.5 gives 188.
 ///
-/// Computed exactly, without `powf`: since the encoding is monotonic, the code is the number of
-/// rounding boundaries (decoded to linear once, in `f64`) at or below `L`. Halves round up.
-/// NaN gives 0, +inf gives 255.
+/// Computed exactly (halves round up) without `powf`, by comparing `L` with the 255 rounding
+/// boundaries decoded to linear once. NaN gives 0, +inf gives 255.
 #[inline]
 #[must_use]
 pub fn linear_to_srgb8(linear: f32) -> u8 {
-    let x = f64::from(linear);
-    // NaN compares false everywhere, giving 0.
-    THRESHOLDS.partition_point(|&t| t <= x) as u8
+    QUANTISER.code(linear)
 }
 
 /// The tone map `map` applied to one linear value; the result is in [0, 1] for every input.
@@ -120,13 +155,6 @@ pub fn tone_map(value: f32, map: ToneMap) -> f32 {
     }
 }
 
-/// One linear colour channel to its 8-bit display code under `display`, with the exposure factor
-/// `scale = 2^exposure` precomputed.
-#[inline]
-fn display_channel(value: f32, scale: f32, map: ToneMap) -> u8 {
-    linear_to_srgb8(tone_map(value * scale, map))
-}
-
 /// Linear coverage to 8 bits: `round(255 min(max(a, 0), 1))`, NaN gives 0.
 #[inline]
 fn alpha8(a: f32) -> u8 {
@@ -139,11 +167,13 @@ pub(crate) fn to_8bit(image: &Image, display: Display, channels: usize) -> Vec<u
     debug_assert!(channels == 3 || channels == 4);
     let scale = display.exposure.exp2();
     let map = display.tone_map;
+    let q = &*QUANTISER;
+    let channel = |v: f32| q.code(tone_map(v * scale, map));
     let mut out = vec![0u8; image.pixels().len() * channels];
     for (dst, px) in out.chunks_exact_mut(channels).zip(image.pixels()) {
-        dst[0] = display_channel(px[0], scale, map);
-        dst[1] = display_channel(px[1], scale, map);
-        dst[2] = display_channel(px[2], scale, map);
+        dst[0] = channel(px[0]);
+        dst[1] = channel(px[1]);
+        dst[2] = channel(px[2]);
         if channels == 4 {
             dst[3] = if display.alpha { alpha8(px[3]) } else { 255 };
         }
@@ -324,6 +354,14 @@ mod tests {
         fn tone_maps_bounded_for_any_bits(map in any_map(), bits in any::<u32>()) {
             let t = tone_map(f32::from_bits(bits), map);
             prop_assert!((0.0..=1.0).contains(&t));
+        }
+
+        #[test]
+        fn srgb8_lookup_equals_full_search(bits in any::<u32>(), unit in 0.0f32..=1.0) {
+            for x in [f32::from_bits(bits), unit] {
+                let full = QUANTISER.thresholds.partition_point(|&t| t <= f64::from(x)) as u8;
+                prop_assert_eq!(linear_to_srgb8(x), full, "{}", x);
+            }
         }
 
         #[test]
