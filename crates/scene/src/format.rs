@@ -283,9 +283,9 @@ pub(crate) fn parse(text: &str, origin: &Path) -> Result<Scene, SceneError> {
         )
     })?;
 
-    let image = image(&ctx, raw.image.unwrap_or_default())?;
-    let camera = camera(&ctx, raw.camera.unwrap_or_default())?;
-    let shading = shading(&ctx, raw.shading.unwrap_or_default())?;
+    let image = image(&ctx, &raw.image.unwrap_or_default())?;
+    let camera = camera(&ctx, &raw.camera.unwrap_or_default())?;
+    let shading = shading(&ctx, &raw.shading.unwrap_or_default())?;
     let ambient = ctx.triple(
         raw.ambient.unwrap_or_default().intensity.as_ref(),
         DEFAULT_AMBIENT,
@@ -321,7 +321,7 @@ pub(crate) fn parse(text: &str, origin: &Path) -> Result<Scene, SceneError> {
     })
 }
 
-fn image(ctx: &Ctx<'_>, raw: RawImage) -> Result<ImageSpec, SceneError> {
+fn image(ctx: &Ctx<'_>, raw: &RawImage) -> Result<ImageSpec, SceneError> {
     let d = ImageSpec::default();
     let spec = ImageSpec {
         width: raw.width.as_ref().map_or(d.width, |v| *v.get_ref()),
@@ -348,7 +348,7 @@ fn image(ctx: &Ctx<'_>, raw: RawImage) -> Result<ImageSpec, SceneError> {
     Ok(spec)
 }
 
-fn camera(ctx: &Ctx<'_>, raw: RawCamera) -> Result<CameraSpec, SceneError> {
+fn camera(ctx: &Ctx<'_>, raw: &RawCamera) -> Result<CameraSpec, SceneError> {
     let d = CameraSpec::default();
     let spec = CameraSpec {
         eye: ctx.point(raw.eye.as_ref(), d.eye, "camera eye")?,
@@ -398,7 +398,7 @@ fn camera(ctx: &Ctx<'_>, raw: RawCamera) -> Result<CameraSpec, SceneError> {
     Ok(spec)
 }
 
-fn shading(ctx: &Ctx<'_>, raw: RawShading) -> Result<ShadingSpec, SceneError> {
+fn shading(ctx: &Ctx<'_>, raw: &RawShading) -> Result<ShadingSpec, SceneError> {
     let d = ShadingSpec::default();
     Ok(ShadingSpec {
         mode: ctx.word(

@@ -293,7 +293,7 @@ fn prepare_object(
         .take()
         .unwrap_or_default()
         .into_iter()
-        .map(|n| n.normalize_or_zero())
+        .map(Vec3::normalize_or_zero)
         .collect();
 
     // Materials: the object's overrides all of the file's.
@@ -362,6 +362,33 @@ fn prepare_object(
     Ok((object, model))
 }
 
+/// The file camera `wanted` names (by name, else by 0-based index), or the first one.
+fn choose_camera<'c>(
+    cameras: &'c [(Option<String>, CameraInfo)],
+    wanted: Option<&str>,
+) -> Result<Option<&'c CameraInfo>, String> {
+    let Some(w) = wanted else {
+        return Ok(cameras.first().map(|(_, c)| c));
+    };
+    let found = cameras
+        .iter()
+        .position(|(name, _)| name.as_deref() == Some(w))
+        .or_else(|| w.parse::<usize>().ok().filter(|&i| i < cameras.len()));
+    if let Some(i) = found {
+        return Ok(Some(&cameras[i].1));
+    }
+    let names: Vec<&str> = cameras.iter().map(|(_, c)| c.name.as_str()).collect();
+    Err(format!(
+        "no camera {w:?} in the model (it has {}: {})",
+        cameras.len(),
+        if names.is_empty() {
+            "none".to_owned()
+        } else {
+            names.join(", ")
+        }
+    ))
+}
+
 fn bounds_of(objects: &[Object]) -> Aabb {
     let mut min = Vec3::splat(f32::INFINITY);
     let mut max = Vec3::splat(f32::NEG_INFINITY);
@@ -398,59 +425,30 @@ impl Prepared {
         let aspect = scene.image.width as f32 / scene.image.height as f32;
 
         let mut cameras = Vec::new();
-        let mut camera_specs = Vec::new();
         for (model, m) in &models {
             for (i, c) in model.cameras.iter().enumerate() {
-                let spec = file_camera(c, *m, &bounds);
-                camera_specs.push((c.name.clone(), i));
-                cameras.push(CameraInfo {
-                    name: c.name.clone().unwrap_or_else(|| format!("camera {i}")),
-                    camera: spec.to_camera(),
-                });
+                cameras.push((
+                    c.name.clone(),
+                    CameraInfo {
+                        name: c.name.clone().unwrap_or_else(|| format!("camera {i}")),
+                        camera: file_camera(c, *m, &bounds).to_camera(),
+                    },
+                ));
             }
         }
-        let (camera, camera_source) = match (&scene.camera, &scene.model) {
-            (Some(c), _) => (c.to_camera(), "scene".to_owned()),
-            (None, model) => {
-                let wanted = model.as_ref().and_then(|m| m.camera.as_deref());
-                let chosen = match wanted {
-                    None => cameras.first(),
-                    Some(w) => {
-                        let found = camera_specs
-                            .iter()
-                            .position(|(name, _)| name.as_deref() == Some(w))
-                            .or_else(|| w.parse::<usize>().ok().filter(|&i| i < cameras.len()));
-                        match found {
-                            Some(i) => cameras.get(i),
-                            None => {
-                                let names: Vec<&str> =
-                                    cameras.iter().map(|c| c.name.as_str()).collect();
-                                return Err(SceneError::input(
-                                    origin,
-                                    format!(
-                                        "no camera {w:?} in the model (it has {}: {})",
-                                        cameras.len(),
-                                        if names.is_empty() {
-                                            "none".to_owned()
-                                        } else {
-                                            names.join(", ")
-                                        }
-                                    ),
-                                ));
-                            }
-                        }
-                    }
-                };
-                match chosen {
-                    Some(c) => (c.camera, format!("file: {}", c.name)),
-                    None => (
-                        frame_bounds(&bounds, aspect, crate::CameraSpec::default().fov_y)
-                            .to_camera(),
-                        "automatic".to_owned(),
-                    ),
-                }
+        let (camera, camera_source) = if let Some(c) = &scene.camera {
+            (c.to_camera(), "scene".to_owned())
+        } else {
+            let wanted = scene.model.as_ref().and_then(|m| m.camera.as_deref());
+            match choose_camera(&cameras, wanted).map_err(|m| SceneError::input(origin, m))? {
+                Some(c) => (c.camera, format!("file: {}", c.name)),
+                None => (
+                    frame_bounds(&bounds, aspect, crate::CameraSpec::default().fov_y).to_camera(),
+                    "automatic".to_owned(),
+                ),
             }
         };
+        let cameras: Vec<CameraInfo> = cameras.into_iter().map(|(_, c)| c).collect();
         camera.validate().map_err(|source| SceneError::Raster {
             file: origin.clone(),
             source,

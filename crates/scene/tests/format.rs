@@ -6,8 +6,9 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use illum_lighting::{Attenuation, Material};
 use illum_scene::{
-    Builtin, CameraSpec, ImageSpec, Interpolation, LightSpec, MeshSource, NormalsMode, ObjectSpec,
-    Overrides, Place, PolygonMode, Scene, SceneError, ShadingMode, ShadingSpec, SpecularModel,
+    Builtin, CameraSpec, ImageSpec, Interpolation, LightSpec, MeshSource, ModelOptions,
+    NormalsMode, ObjectSpec, Overrides, Place, PolygonMode, Scene, SceneError, ShadingMode,
+    ShadingSpec, SpecularModel,
 };
 
 fn parse(text: &str) -> Result<Scene, SceneError> {
@@ -701,17 +702,17 @@ fn columns_count_characters_and_lines_count_from_one() {
 fn load_classifies_io_and_input_errors() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("missing.toml");
-    let err = Scene::load(&missing, &Default::default()).unwrap_err();
+    let err = Scene::load(&missing, &ModelOptions::default()).unwrap_err();
     assert!(err.is_io(), "{err}");
     assert!(err.to_string().contains("missing.toml"), "{err}");
-    let err = Scene::load(&dir.path().join("missing.glb"), &Default::default()).unwrap_err();
+    let err = Scene::load(&dir.path().join("missing.glb"), &ModelOptions::default()).unwrap_err();
     assert!(err.is_io(), "{err}");
-    let err = Scene::load(&dir.path().join("scene.txt"), &Default::default()).unwrap_err();
+    let err = Scene::load(&dir.path().join("scene.txt"), &ModelOptions::default()).unwrap_err();
     assert!(!err.is_io(), "{err}");
 
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "[shading]\nmode = \"gourad\"\n").unwrap();
-    let err = Scene::load(&bad, &Default::default()).unwrap_err();
+    let err = Scene::load(&bad, &ModelOptions::default()).unwrap_err();
     assert!(!err.is_io());
     assert_eq!(
         err.to_string(),
@@ -721,7 +722,7 @@ fn load_classifies_io_and_input_errors() {
         )
     );
     std::fs::write(&bad, b"[image]\nwidth = 3 # \xff\n").unwrap();
-    let err = Scene::load(&bad, &Default::default()).unwrap_err();
+    let err = Scene::load(&bad, &ModelOptions::default()).unwrap_err();
     assert!(!err.is_io());
     assert!(
         err.to_string()
@@ -731,7 +732,7 @@ fn load_classifies_io_and_input_errors() {
 
     let good = dir.path().join("good.toml");
     std::fs::write(&good, "[[object]]\nmesh = \"m/x.obj\"\n").unwrap();
-    let s = Scene::load(&good, &Default::default()).unwrap();
+    let s = Scene::load(&good, &ModelOptions::default()).unwrap();
     assert_eq!(
         s.objects[0].mesh,
         MeshSource::File(dir.path().join("m/x.obj"))
@@ -744,4 +745,96 @@ fn default_sphere_is_what_an_empty_file_holds() {
         parse("").unwrap().objects,
         vec![ObjectSpec::default_sphere()]
     );
+}
+
+mod never_panics {
+    use super::parse;
+    use proptest::prelude::*;
+
+    const TABLES: [&str; 7] = [
+        "[image]",
+        "[camera]",
+        "[shading]",
+        "[ambient]",
+        "[[light]]",
+        "[[object]]",
+        "[light]",
+    ];
+    const KEYS: [&str; 24] = [
+        "width",
+        "height",
+        "samples",
+        "background",
+        "eye",
+        "target",
+        "up",
+        "fov_y",
+        "near",
+        "far",
+        "mode",
+        "specular",
+        "polygons",
+        "intensity",
+        "kind",
+        "position",
+        "direction",
+        "attenuation",
+        "spot",
+        "mesh",
+        "segments",
+        "scale",
+        "normals",
+        "material",
+    ];
+    const VALUES: [&str; 22] = [
+        "0",
+        "-1",
+        "1",
+        "4096",
+        "4294967296",
+        "1e40",
+        "nan",
+        "-inf",
+        "0.5",
+        "\"spot\"",
+        "\"teapot\"",
+        "\"x.obj\"",
+        "\"flat\"",
+        "[1, 2, 3]",
+        "[0, 0, 0]",
+        "[1, 2]",
+        "[nan, 1, 1]",
+        "{ p = 2, k = -1 }",
+        "{ cutoff = 10 }",
+        "{ kd = [1, 2, 3], n = -1 }",
+        "true",
+        "\"é\"",
+    ];
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+        #[test]
+        fn structured_input(lines in prop::collection::vec((0usize..8, 0usize..24, 0usize..22), 0..12)) {
+            let mut text = String::new();
+            for (t, k, v) in lines {
+                if t < TABLES.len() {
+                    text.push_str(TABLES[t]);
+                    text.push('\n');
+                }
+                text.push_str(KEYS[k]);
+                text.push_str(" = ");
+                text.push_str(VALUES[v]);
+                text.push('\n');
+            }
+            if let Err(e) = parse(&text) {
+                // Every error names the file and a place.
+                prop_assert!(e.to_string().starts_with("dir/scene.toml:"), "{}", e);
+            }
+        }
+
+        #[test]
+        fn arbitrary_text(text in "\\PC{0,200}") {
+            let _ = parse(&text);
+        }
+    }
 }

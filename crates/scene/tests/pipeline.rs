@@ -430,3 +430,44 @@ fn model_errors() {
     let err = Prepared::new(&Scene::load(&obj, &ModelOptions::default()).unwrap()).unwrap_err();
     assert!(!err.is_io(), "{err}");
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    const MESHES: [&str; 6] = ["sphere", "cube", "torus", "plane", "teapot", "grid"];
+    const MODES: [&str; 3] = ["flat", "gouraud", "phong"];
+    const KINDS: [&str; 3] = ["point", "directional", "spot"];
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// Any valid scene prepares and renders without panicking; every pixel is finite with
+        /// coverage in [0, 1], and uncovered pixels are the background.
+        #[test]
+        fn valid_scenes_render_finite_pixels(
+            mesh in 0usize..6, mode in 0usize..3, kind in 0usize..3, scanline: bool, cull: bool,
+            segments in 6u32..12, rot in prop::array::uniform3(-180.0f32..180.0),
+            scale in prop::array::uniform3(0.2f32..2.0), neg: bool,
+            pos in prop::array::uniform3(-6.0f32..6.0), samples in 1u32..3,
+        ) {
+            let sx = if neg { -scale[0] } else { scale[0] };
+            let text = format!(
+                "[image]\nwidth = 24\nheight = 16\nsamples = {samples}\nbackground = 0.25\n\
+                 [shading]\nmode = \"{}\"\ncull_backfaces = {cull}\npolygons = \"{}\"\n\
+                 [[light]]\nkind = \"{}\"\nposition = [{}, {}, {}]\ndirection = [-1, -1, -1]\n\
+                 attenuation = {{ p = 1, k = 0.5 }}\nspot = {{ cutoff = 40, exponent = 2 }}\n\
+                 [[object]]\nmesh = \"{}\"\nsegments = {segments}\nrotate = [{}, {}, {}]\nscale = [{sx}, {}, {}]\n",
+                MODES[mode], if scanline { "scanline" } else { "triangulate" }, KINDS[kind],
+                pos[0], pos[1], pos[2], MESHES[mesh], rot[0], rot[1], rot[2], scale[1], scale[2],
+            );
+            let image = render(&scene(&text));
+            for p in image.pixels() {
+                prop_assert!(p.iter().all(|c| c.is_finite()), "{:?}", p);
+                prop_assert!((0.0..=1.0).contains(&p[3]));
+                if p[3] == 0.0 {
+                    prop_assert_eq!(*p, [0.25, 0.25, 0.25, 0.0]);
+                }
+            }
+        }
+    }
+}
