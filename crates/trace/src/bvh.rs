@@ -82,7 +82,9 @@ pub struct Hit {
 ///
 /// Every level is a PLOC build (Meister and Bittner 2018) of a binary BVH, optimised by parallel
 /// reinsertion (Meister and Bittner 2017) and converted to a compressed 8-wide BVH (Ylitie et al.
-/// 2017) with up to 3 triangles per leaf; see `benches/bvh.rs` for the figures.
+/// 2017) with up to 3 triangles per leaf. On 1,000,000 triangles (one thread, shared machine) the
+/// builds took 1.02 s, 1.10 s and 1.48 s; see `benches/bvh.rs`. obvhs builds single-threaded
+/// here: its `parallel` feature needs the `thread_local` crate, which the workspace does not lock.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BuildQuality {
     /// PLOC search radius 1, no reinsertion (obvhs's `fastest_build`).

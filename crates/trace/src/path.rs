@@ -473,7 +473,7 @@ impl PathScene {
         let cos_a = mirror.dot(w).max(0.0);
         let pdf = p_diffuse * cos * FRAC_1_PI
             + (1.0 - p_diffuse) * (exponent + 1.0) / TAU * cos_a.powf(exponent);
-        if !(pdf > 0.0) {
+        if pdf.is_nan() || pdf <= 0.0 {
             return None;
         }
         let weight = self.reflectance(material, n, w, v, normalization) / pdf;

@@ -14,7 +14,10 @@ fn hand_computed_hits() {
     // From the origin along (1,1,1): hits the centroid (1/3, 1/3, 1/3) at t = 1/3.
     let (t, u, v) = intersect_triangle(Vec3::ZERO, Vec3::ONE, 0.0, f32::INFINITY, tri).unwrap();
     assert!((t - 1.0 / 3.0).abs() < 1e-6, "{t}");
-    assert!((u - 1.0 / 3.0).abs() < 1e-6 && (v - 1.0 / 3.0).abs() < 1e-6, "{u} {v}");
+    assert!(
+        (u - 1.0 / 3.0).abs() < 1e-6 && (v - 1.0 / 3.0).abs() < 1e-6,
+        "{u} {v}"
+    );
     // From (0, 0, 5) straight down: hits (0, 0, 1) = v2 at t = 4, u = 0, v = 1.
     let (t, u, v) = intersect_triangle(5.0 * Vec3::Z, -Vec3::Z, 0.0, 10.0, tri).unwrap();
     assert_eq!((t, u, v), (4.0, 0.0, 1.0));
@@ -60,7 +63,10 @@ fn degenerate_and_invalid_inputs_never_hit_or_panic() {
     for tri in [flat, point] {
         assert!(intersect_triangle(Vec3::new(0.5, 0.0, 1.0), -Vec3::Z, 0.0, 9.0, tri).is_none());
         let bvh = TriangleBvh::new(&tri, &[[0, 1, 2]]).unwrap();
-        assert!(bvh.closest_hit(&Ray::new(Vec3::new(1.0, 0.0, 1.0), -Vec3::Z)).is_none());
+        assert!(
+            bvh.closest_hit(&Ray::new(Vec3::new(1.0, 0.0, 1.0), -Vec3::Z))
+                .is_none()
+        );
     }
 }
 
@@ -73,20 +79,30 @@ fn empty_scene_and_bad_indices() {
     let err = TriangleBvh::new(&[Vec3::ZERO; 3], &[[0, 1, 2], [0, 3, 1]]).unwrap_err();
     assert!(matches!(
         err,
-        TraceError::IndexOutOfRange { triangle: 1, corner: 1, index: 3, vertex_count: 3 }
+        TraceError::IndexOutOfRange {
+            triangle: 1,
+            corner: 1,
+            index: 3,
+            vertex_count: 3
+        }
     ));
     assert_eq!(
         err.to_string(),
         "triangle 1, corner 1: vertex index 3 is out of range (3 positions)"
     );
     let err = TriangleBvh::new(&[Vec3::ZERO, Vec3::X, Vec3::INFINITY], &[[0, 1, 2]]).unwrap_err();
-    assert!(matches!(err, TraceError::NonFinitePosition { vertex: 2, .. }));
+    assert!(matches!(
+        err,
+        TraceError::NonFinitePosition { vertex: 2, .. }
+    ));
 }
 
 #[test]
 fn single_triangle_and_sphere_queries() {
     let bvh = TriangleBvh::new(&[Vec3::ZERO, Vec3::X, Vec3::Y], &[[0, 1, 2]]).unwrap();
-    let hit = bvh.closest_hit(&Ray::new(Vec3::new(0.25, 0.5, -3.0), Vec3::Z)).unwrap();
+    let hit = bvh
+        .closest_hit(&Ray::new(Vec3::new(0.25, 0.5, -3.0), Vec3::Z))
+        .unwrap();
     assert_eq!((hit.t, hit.triangle, hit.normal), (3.0, 0, Vec3::Z));
     assert_eq!((hit.u, hit.v), (0.25, 0.5));
 
@@ -102,12 +118,17 @@ fn single_triangle_and_sphere_queries() {
     let p = (1.0 - hit.u - hit.v) * a + hit.u * b + hit.v * c;
     assert!((p - ray.at(hit.t)).length() < 1e-5);
     // Starting the segment at t = 4.5 skips the near side: the far pole is at t = 6.
-    let hit = bvh.closest_hit(&Ray::segment(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z, 4.5, 9.0)).unwrap();
+    let hit = bvh
+        .closest_hit(&Ray::segment(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z, 4.5, 9.0))
+        .unwrap();
     assert!((hit.t - 6.0).abs() < 1e-5, "{}", hit.t);
     assert!(!bvh.any_hit(&Ray::segment(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z, 0.0, 3.9)));
     assert!(bvh.any_hit(&Ray::segment(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z, 0.0, 4.1)));
     // A ray that passes beside the sphere.
-    assert!(bvh.closest_hit(&Ray::new(Vec3::new(1.01, 0.0, 5.0), -Vec3::Z)).is_none());
+    assert!(
+        bvh.closest_hit(&Ray::new(Vec3::new(1.01, 0.0, 5.0), -Vec3::Z))
+            .is_none()
+    );
 }
 
 /// A noisy height field over `[0, n]^2`, two triangles per cell sharing every interior edge.
@@ -160,11 +181,23 @@ fn rays_at_shared_edges_and_vertices_never_slip_through() {
             let direction = target - origin;
             let ray = Ray::segment(origin, direction, 0.0, 2.0);
             let brute = triangles.iter().any(|t| {
-                intersect_triangle(origin, direction, 0.0, 2.0, t.map(|i| positions[i as usize]))
-                    .is_some()
+                intersect_triangle(
+                    origin,
+                    direction,
+                    0.0,
+                    2.0,
+                    t.map(|i| positions[i as usize]),
+                )
+                .is_some()
             });
-            assert!(brute, "ray {origin} -> {target} slipped through (brute force)");
-            assert!(bvh.closest_hit(&ray).is_some(), "ray {origin} -> {target} slipped through");
+            assert!(
+                brute,
+                "ray {origin} -> {target} slipped through (brute force)"
+            );
+            assert!(
+                bvh.closest_hit(&ray).is_some(),
+                "ray {origin} -> {target} slipped through"
+            );
             assert!(bvh.any_hit(&ray));
             count += 1;
         }
@@ -201,10 +234,10 @@ fn brute_force(positions: &[Vec3], triangles: &[[u32; 3]], ray: &Ray) -> Option<
             ray.t_max,
             t.map(|i| positions[i as usize]),
         );
-        if let Some((t, ..)) = hit {
-            if best.is_none_or(|(b, _)| t < b) {
-                best = Some((t, i));
-            }
+        if let Some((t, ..)) = hit
+            && best.is_none_or(|(b, _)| t < b)
+        {
+            best = Some((t, i));
         }
     }
     best

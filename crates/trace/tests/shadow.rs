@@ -36,10 +36,16 @@ fn point_light_casts_the_analytic_disc() {
             let rho = radius * (s as f32 / 30.0);
             let p = rho * dir;
             if rho < 0.99 * radius {
-                assert!(!lit(&shadows, &light, p), "lit inside the disc at rho = {rho}");
+                assert!(
+                    !lit(&shadows, &light, p),
+                    "lit inside the disc at rho = {rho}"
+                );
                 inside += 1;
             } else if rho > 1.005 * radius {
-                assert!(lit(&shadows, &light, p), "shadowed outside the disc at rho = {rho}");
+                assert!(
+                    lit(&shadows, &light, p),
+                    "shadowed outside the disc at rho = {rho}"
+                );
                 outside += 1;
             }
         }
@@ -60,13 +66,20 @@ fn directional_light_casts_the_analytic_ellipse() {
     let mut counted = 0;
     for i in 0..120 {
         for j in 0..120 {
-            let p = Vec3::new(centre - 1.5 + 3.0 * i as f32 / 119.0, -1.5 + 3.0 * j as f32 / 119.0, 0.0);
+            let p = Vec3::new(
+                centre - 1.5 + 3.0 * i as f32 / 119.0,
+                -1.5 + 3.0 * j as f32 / 119.0,
+                0.0,
+            );
             let e = ((p.x - centre) * theta.cos()).powi(2) + p.y * p.y;
             if e < 0.98 {
                 assert!(!lit(&shadows, &light, p), "lit inside the ellipse at {p}");
                 counted += 1;
             } else if e > 1.01 {
-                assert!(lit(&shadows, &light, p), "shadowed outside the ellipse at {p}");
+                assert!(
+                    lit(&shadows, &light, p),
+                    "shadowed outside the ellipse at {p}"
+                );
                 counted += 1;
             }
         }
@@ -79,7 +92,10 @@ fn no_acne_and_no_leaks_at_a_contact() {
     // A unit cube standing on the floor, lit by a low directional light from +x (elevation
     // atan(0.5)): its shadow on the floor reaches from the cube's -x face to 2 units behind it.
     let mut mesh = floor(10.0, 0.0);
-    mesh.append(&cuboid(Vec3::new(-0.5, -0.5, 0.0), Vec3::new(0.5, 0.5, 1.0)));
+    mesh.append(&cuboid(
+        Vec3::new(-0.5, -0.5, 0.0),
+        Vec3::new(0.5, 0.5, 1.0),
+    ));
     let bvh = TriangleBvh::new(&mesh.positions, &mesh.triangles).unwrap();
     let shadows = ShadowTester::new(&bvh);
     let light = Light::directional(Vec3::new(-2.0, 0.0, -1.0), Vec3::ONE);
@@ -87,10 +103,16 @@ fn no_acne_and_no_leaks_at_a_contact() {
     for delta in [1e-6, 1e-5, 1e-4, 1e-3, 0.1, 1.0, 1.9] {
         // Behind the cube, right up to the contact line: shadowed.
         let p = Vec3::new(-0.5 - delta, 0.0, 0.0);
-        assert!(!shadows.visible(p, Vec3::Z, 0, &l), "leak at {delta} behind the cube");
+        assert!(
+            !shadows.visible(p, Vec3::Z, 0, &l),
+            "leak at {delta} behind the cube"
+        );
         // In front of the lit face: lit, and the lit face itself right above the floor.
         assert!(shadows.visible(Vec3::new(0.5 + delta, 0.0, 0.0), Vec3::Z, 0, &l));
-        assert!(shadows.visible(Vec3::new(0.5, 0.0, delta), Vec3::X, 0, &l), "acne at {delta}");
+        assert!(
+            shadows.visible(Vec3::new(0.5, 0.0, delta), Vec3::X, 0, &l),
+            "acne at {delta}"
+        );
     }
     assert!(shadows.visible(Vec3::new(-2.6, 0.0, 0.0), Vec3::Z, 0, &l));
     // The top face is lit everywhere (its own triangles do not shadow it), the unlit face is dark.

@@ -15,12 +15,17 @@ impl Mesh {
         let base = self.positions.len() as u32;
         self.positions.extend_from_slice(&other.positions);
         self.normals.extend_from_slice(&other.normals);
-        self.triangles.extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
+        self.triangles
+            .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
     }
 
     /// The same surface with unshared vertices and per-face normals (flat shading).
     pub fn flat(&self) -> Mesh {
-        let mut out = Mesh { positions: vec![], triangles: vec![], normals: vec![] };
+        let mut out = Mesh {
+            positions: vec![],
+            triangles: vec![],
+            normals: vec![],
+        };
         for t in &self.triangles {
             let [a, b, c] = t.map(|i| self.positions[i as usize]);
             let n = (b - a).cross(c - a).normalize();
@@ -41,7 +46,11 @@ pub fn uv_sphere(center: Vec3, radius: f32, segments: u32, rings: u32) -> Mesh {
         let theta = std::f32::consts::PI * r as f32 / rings as f32;
         for s in 0..=segments {
             let phi = std::f32::consts::TAU * s as f32 / segments as f32;
-            let n = Vec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+            let n = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            );
             positions.push(center + radius * n);
             normals.push(n);
         }
@@ -60,7 +69,11 @@ pub fn uv_sphere(center: Vec3, radius: f32, segments: u32, rings: u32) -> Mesh {
             }
         }
     }
-    Mesh { positions, triangles, normals }
+    Mesh {
+        positions,
+        triangles,
+        normals,
+    }
 }
 
 /// The square `[-h, h]^2` in the plane `z = z0`, facing +z.
@@ -80,9 +93,15 @@ pub fn floor(h: f32, z0: f32) -> Mesh {
 /// An axis-aligned box `[min, max]`, outward faces, flat normals.
 pub fn cuboid(min: Vec3, max: Vec3) -> Mesh {
     let p = |x: bool, y: bool, z: bool| {
-        Vec3::new(if x { max.x } else { min.x }, if y { max.y } else { min.y }, if z { max.z } else { min.z })
+        Vec3::new(
+            if x { max.x } else { min.x },
+            if y { max.y } else { min.y },
+            if z { max.z } else { min.z },
+        )
     };
-    let corners: Vec<Vec3> = (0..8).map(|i| p(i & 1 != 0, i & 2 != 0, i & 4 != 0)).collect();
+    let corners: Vec<Vec3> = (0..8)
+        .map(|i| p(i & 1 != 0, i & 2 != 0, i & 4 != 0))
+        .collect();
     let faces = [
         [0, 2, 3, 1], // -z
         [4, 5, 7, 6], // +z
@@ -96,7 +115,12 @@ pub fn cuboid(min: Vec3, max: Vec3) -> Mesh {
         triangles.push([f[0], f[1], f[2]]);
         triangles.push([f[0], f[2], f[3]]);
     }
-    Mesh { positions: corners, triangles, normals: vec![Vec3::Z; 8] }.flat()
+    Mesh {
+        positions: corners,
+        triangles,
+        normals: vec![Vec3::Z; 8],
+    }
+    .flat()
 }
 
 /// A small deterministic generator for test inputs (xorshift64*).
