@@ -225,7 +225,25 @@ impl Renderer {
         &self.frame
     }
 
+    /// Runs the frame on a worker of the current rayon pool, so that the parallel stages do
+    /// not each pay for waking the pool from outside.
     fn run(
+        &mut self,
+        camera: &Camera,
+        lighting: &Lighting,
+        meshes: &[DrawMesh<'_>],
+        settings: &Settings,
+        vis: Option<&dyn Visibility>,
+        count: bool,
+    ) -> Result<(), RasterError> {
+        if rayon::current_thread_index().is_some() {
+            self.run_frame(camera, lighting, meshes, settings, vis, count)
+        } else {
+            rayon::scope(|_| self.run_frame(camera, lighting, meshes, settings, vis, count))
+        }
+    }
+
+    fn run_frame(
         &mut self,
         camera: &Camera,
         lighting: &Lighting,
@@ -612,12 +630,11 @@ fn validate_meshes(meshes: &[DrawMesh<'_>]) -> Result<usize, RasterError> {
                 })?;
         }
         let nm = mesh.materials.len();
-        if let Some((f, &bad)) = mesh
-            .face_materials
-            .par_iter()
-            .enumerate()
-            .find_first(|(_, i)| **i as usize >= nm)
+        let too_big = |i: &u32| *i as usize >= nm;
+        if mesh.face_materials.par_chunks(1 << 16).any(|c| c.iter().any(too_big))
+            && let Some(f) = mesh.face_materials.iter().position(too_big)
         {
+            let bad = mesh.face_materials[f];
             return Err(RasterError::Index {
                 mesh: m,
                 what: "face material",
