@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use illum_scene::{ModelOptions, Prepared, Scene};
 
-use crate::support::{GOOD_SCENE, gltf, glb, illum, listing, run, text, write_files};
+use crate::support::{GOOD_SCENE, glb, gltf, illum, listing, run, text, write_files};
 
 fn scratch(files: &[(&str, Vec<u8>)]) -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
@@ -19,7 +19,11 @@ fn scratch(files: &[(&str, Vec<u8>)]) -> tempfile::TempDir {
 fn ok(dir: &Path, args: &[&str]) -> (String, String) {
     let out = run(dir, args);
     let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
-    assert_eq!(out.status.code(), Some(0), "illum {args:?}\nstdout: {stdout}\nstderr: {stderr}");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "illum {args:?}\nstdout: {stdout}\nstderr: {stderr}"
+    );
     (stdout, stderr)
 }
 
@@ -31,7 +35,19 @@ fn bits(image: &illum_image::Image) -> Vec<[u32; 4]> {
 fn render_writes_every_output_and_one_summary_line() {
     let dir = scratch(&[("scene.toml", GOOD_SCENE.as_bytes().to_vec())]);
     let root = dir.path();
-    let (stdout, stderr) = ok(root, &["render", "scene.toml", "-o", "out/a.png", "-o", "out/a.exr", "-o", "out/a.jpg"]);
+    let (stdout, stderr) = ok(
+        root,
+        &[
+            "render",
+            "scene.toml",
+            "-o",
+            "out/a.png",
+            "-o",
+            "out/a.exr",
+            "-o",
+            "out/a.jpg",
+        ],
+    );
     // stderr is not a terminal here: no progress, nothing at all.
     assert_eq!(stderr, "");
     let lines: Vec<&str> = stdout.lines().collect();
@@ -41,14 +57,20 @@ fn render_writes_every_output_and_one_summary_line() {
     assert!(lines[0].contains("224 triangles"), "{stdout}");
     assert!(lines[0].ends_with(" ms"), "{stdout}");
     let expected: std::collections::BTreeSet<String> =
-        ["out", "out/a.exr", "out/a.jpg", "out/a.png", "scene.toml"].iter().map(|s| (*s).to_owned()).collect();
+        ["out", "out/a.exr", "out/a.jpg", "out/a.png", "scene.toml"]
+            .iter()
+            .map(|s| (*s).to_owned())
+            .collect();
     assert_eq!(listing(root), expected);
     let png = illum_image::read_ldr(&root.join("out/a.png")).unwrap();
     assert_eq!((png.width(), png.height()), (64, 48));
     // The EXR holds exactly what the library renders.
     let exr = illum_image::read_exr(&root.join("out/a.exr")).unwrap();
     let scene = Scene::load(&root.join("scene.toml"), &ModelOptions::default()).unwrap();
-    let library = Prepared::new(&scene).unwrap().render(&mut illum_raster::Renderer::new()).unwrap();
+    let library = Prepared::new(&scene)
+        .unwrap()
+        .render(&mut illum_raster::Renderer::new())
+        .unwrap();
     assert_eq!(bits(&exr), bits(&library));
 }
 
@@ -56,23 +78,65 @@ fn render_writes_every_output_and_one_summary_line() {
 fn flags_override_the_scene() {
     let dir = scratch(&[("scene.toml", GOOD_SCENE.as_bytes().to_vec())]);
     let root = dir.path();
-    let (stdout, _) = ok(root, &[
-        "render", "scene.toml", "-o", "out/b.exr", "--width", "20", "--height", "10", "--samples", "2",
-        "--shading", "flat", "--specular", "blinn", "--interpolation", "screen", "--half",
-    ]);
+    let (stdout, _) = ok(
+        root,
+        &[
+            "render",
+            "scene.toml",
+            "-o",
+            "out/b.exr",
+            "--width",
+            "20",
+            "--height",
+            "10",
+            "--samples",
+            "2",
+            "--shading",
+            "flat",
+            "--specular",
+            "blinn",
+            "--interpolation",
+            "screen",
+            "--half",
+        ],
+    );
     assert!(stdout.contains("20x10"), "{stdout}");
     let exr = illum_image::read_exr(&root.join("out/b.exr")).unwrap();
     assert_eq!((exr.width(), exr.height()), (20, 10));
     // Flat shading and 2x2 samples: alpha takes quarter steps at the outline.
-    assert!(exr.pixels().iter().any(|p| p[3] == 0.25 || p[3] == 0.5 || p[3] == 0.75));
+    assert!(
+        exr.pixels()
+            .iter()
+            .any(|p| p[3] == 0.25 || p[3] == 0.5 || p[3] == 0.75)
+    );
 }
 
 #[test]
 fn thread_counts_give_identical_images() {
     let dir = scratch(&[("scene.toml", GOOD_SCENE.as_bytes().to_vec())]);
     let root = dir.path();
-    ok(root, &["render", "scene.toml", "-o", "out/one.exr", "--threads", "1"]);
-    ok(root, &["render", "scene.toml", "-o", "out/two.exr", "--threads", "2"]);
+    ok(
+        root,
+        &[
+            "render",
+            "scene.toml",
+            "-o",
+            "out/one.exr",
+            "--threads",
+            "1",
+        ],
+    );
+    ok(
+        root,
+        &[
+            "render",
+            "scene.toml",
+            "-o",
+            "out/two.exr",
+            "--threads",
+            "2",
+        ],
+    );
     let one = illum_image::read_exr(&root.join("out/one.exr")).unwrap();
     let two = illum_image::read_exr(&root.join("out/two.exr")).unwrap();
     assert_eq!(bits(&one), bits(&two));
@@ -83,11 +147,28 @@ fn exposure_and_tone_map_change_the_png_only() {
     let dir = scratch(&[("scene.toml", GOOD_SCENE.as_bytes().to_vec())]);
     let root = dir.path();
     ok(root, &["render", "scene.toml", "-o", "out/plain.png"]);
-    ok(root, &["render", "scene.toml", "-o", "out/dark.png", "--exposure", "-2", "--tone-map", "reinhard"]);
+    ok(
+        root,
+        &[
+            "render",
+            "scene.toml",
+            "-o",
+            "out/dark.png",
+            "--exposure",
+            "-2",
+            "--tone-map",
+            "reinhard",
+        ],
+    );
     let plain = illum_image::read_ldr(&root.join("out/plain.png")).unwrap();
     let dark = illum_image::read_ldr(&root.join("out/dark.png")).unwrap();
     let centre = |i: &illum_image::Image| i.get(32, 24)[0];
-    assert!(centre(&dark) < centre(&plain), "{} vs {}", centre(&dark), centre(&plain));
+    assert!(
+        centre(&dark) < centre(&plain),
+        "{} vs {}",
+        centre(&dark),
+        centre(&plain)
+    );
 }
 
 #[test]
@@ -95,7 +176,10 @@ fn models_render_with_an_automatic_camera_and_their_own() {
     let dir = scratch(&[
         ("quad.glb", glb()),
         ("quad.gltf", gltf().into_bytes()),
-        ("quads.obj", b"v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3 4\n".to_vec()),
+        (
+            "quads.obj",
+            b"v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3 4\n".to_vec(),
+        ),
     ]);
     let root = dir.path();
     for (model, extra) in [
@@ -105,10 +189,22 @@ fn models_render_with_an_automatic_camera_and_their_own() {
         ("quads.obj", &["--up", "z"][..]),
         ("quads.obj", &[][..]),
     ] {
-        let mut args = vec!["render", model, "-o", "out/m.exr", "--width", "40", "--height", "30"];
+        let mut args = vec![
+            "render",
+            model,
+            "-o",
+            "out/m.exr",
+            "--width",
+            "40",
+            "--height",
+            "30",
+        ];
         args.extend_from_slice(extra);
         let (stdout, _) = ok(root, &args);
-        assert!(stdout.contains("2 triangles"), "{model} {extra:?}: {stdout}");
+        assert!(
+            stdout.contains("2 triangles"),
+            "{model} {extra:?}: {stdout}"
+        );
         let image = illum_image::read_exr(&root.join("out/m.exr")).unwrap();
         if extra != ["--up", "z"] {
             // Framed: the quad faces the camera and covers the centre.
@@ -121,10 +217,27 @@ fn models_render_with_an_automatic_camera_and_their_own() {
 fn zero_area_faces_render_what_they_can() {
     let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\nf 1 1 1\n";
     let dir = scratch(&[("deg.obj", obj.as_bytes().to_vec())]);
-    let (stdout, _) = ok(dir.path(), &["render", "deg.obj", "-o", "out/d.exr", "--width", "32", "--height", "32"]);
+    let (stdout, _) = ok(
+        dir.path(),
+        &[
+            "render",
+            "deg.obj",
+            "-o",
+            "out/d.exr",
+            "--width",
+            "32",
+            "--height",
+            "32",
+        ],
+    );
     assert!(stdout.contains("32x32"), "{stdout}");
     let image = illum_image::read_exr(&dir.path().join("out/d.exr")).unwrap();
-    assert!(image.pixels().iter().all(|p| p.iter().all(|v| v.is_finite())));
+    assert!(
+        image
+            .pixels()
+            .iter()
+            .all(|p| p.iter().all(|v| v.is_finite()))
+    );
     assert!(image.pixels().iter().any(|p| p[3] > 0.0));
 }
 
@@ -135,7 +248,14 @@ fn info_lists_what_the_scene_holds() {
     let (stdout, stderr) = ok(dir.path(), &["info", "scene.toml"]);
     assert_eq!(stderr, "");
     let lower = stdout.to_lowercase();
-    for word in ["triangles", "polygons", "bounds", "materials", "lights", "camera"] {
+    for word in [
+        "triangles",
+        "polygons",
+        "bounds",
+        "materials",
+        "lights",
+        "camera",
+    ] {
         assert!(lower.contains(word), "no {word} in:\n{stdout}");
     }
     // A cube: 6 quads, 12 triangles, bounds [-1, 1]^3, 2 lights.
@@ -146,14 +266,38 @@ fn info_lists_what_the_scene_holds() {
 #[test]
 fn bench_prints_exactly_one_line() {
     let dir = scratch(&[("scene.toml", GOOD_SCENE.as_bytes().to_vec())]);
-    let (stdout, stderr) = ok(dir.path(), &["bench", "scene.toml", "--frames", "5", "--threads", "1"]);
+    let (stdout, stderr) = ok(
+        dir.path(),
+        &["bench", "scene.toml", "--frames", "5", "--threads", "1"],
+    );
     assert_eq!(stderr, "");
     let lines: Vec<&str> = stdout.lines().collect();
     assert_eq!(lines.len(), 1, "{stdout}");
-    let fields: Vec<(&str, &str)> = lines[0].split(' ').map(|kv| kv.split_once('=').expect("key=value")).collect();
+    let fields: Vec<(&str, &str)> = lines[0]
+        .split(' ')
+        .map(|kv| kv.split_once('=').expect("key=value"))
+        .collect();
     let keys: Vec<&str> = fields.iter().map(|(k, _)| *k).collect();
-    assert_eq!(keys, ["frames", "median_ms", "min_ms", "max_ms", "triangles", "pixels"]);
-    let value = |k: &str| fields.iter().find(|(key, _)| *key == k).unwrap().1.parse::<f64>().unwrap();
+    assert_eq!(
+        keys,
+        [
+            "frames",
+            "median_ms",
+            "min_ms",
+            "max_ms",
+            "triangles",
+            "pixels"
+        ]
+    );
+    let value = |k: &str| {
+        fields
+            .iter()
+            .find(|(key, _)| *key == k)
+            .unwrap()
+            .1
+            .parse::<f64>()
+            .unwrap()
+    };
     assert_eq!(value("frames"), 5.0);
     assert_eq!(value("triangles"), 224.0);
     assert_eq!(value("pixels"), 64.0 * 48.0);
@@ -168,12 +312,21 @@ fn a_failed_write_keeps_the_previous_files() {
     // The second output's name is too long for the file system (256 bytes): every earlier
     // output is staged, the renames stop at the failing one, and the old a.png survives intact.
     let long = format!("out/{}.png", "x".repeat(252));
-    let dir = scratch(&[("scene.toml", GOOD_SCENE.as_bytes().to_vec()), ("out/a.png", b"previous".to_vec())]);
+    let dir = scratch(&[
+        ("scene.toml", GOOD_SCENE.as_bytes().to_vec()),
+        ("out/a.png", b"previous".to_vec()),
+    ]);
     let root = dir.path();
-    let out = run(root, &["render", "scene.toml", "-o", &long, "-o", "out/a.png"]);
+    let out = run(
+        root,
+        &["render", "scene.toml", "-o", &long, "-o", "out/a.png"],
+    );
     let stderr = text(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(stderr.starts_with("illum: ") && stderr.lines().count() == 1, "{stderr}");
+    assert!(
+        stderr.starts_with("illum: ") && stderr.lines().count() == 1,
+        "{stderr}"
+    );
     assert!(!stderr.contains("panicked"));
     assert_eq!(fs::read(root.join("out/a.png")).unwrap(), b"previous");
     let names: Vec<String> = listing(root).into_iter().collect();
@@ -187,7 +340,14 @@ fn sigint_during_a_render_exits_130_and_leaves_nothing() {
     let dir = scratch(&[("scene.toml", toml.as_bytes().to_vec())]);
     let root = dir.path();
     let mut child = illum()
-        .args(["render", "scene.toml", "-o", "out/big.png", "-o", "out/big.exr"])
+        .args([
+            "render",
+            "scene.toml",
+            "-o",
+            "out/big.png",
+            "-o",
+            "out/big.exr",
+        ])
         .current_dir(root)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
@@ -201,9 +361,17 @@ fn sigint_during_a_render_exits_130_and_leaves_nothing() {
         .status()
         .is_ok_and(|s| s.success());
     let out = child.wait_with_output().unwrap();
-    assert!(!finished_early, "the render finished in under 300 ms; make it bigger");
+    assert!(
+        !finished_early,
+        "the render finished in under 300 ms; make it bigger"
+    );
     assert!(killed, "kill -INT failed");
-    assert_eq!(out.status.code(), Some(130), "stderr: {}", text(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "stderr: {}",
+        text(&out.stderr)
+    );
     assert!(start.elapsed() < Duration::from_secs(20));
     let names: Vec<String> = listing(root).into_iter().collect();
     assert_eq!(names, ["out", "scene.toml"]);

@@ -36,7 +36,11 @@ pub fn listing(dir: &Path) -> BTreeSet<String> {
     fn walk(root: &Path, dir: &Path, out: &mut BTreeSet<String>) {
         for entry in fs::read_dir(dir).unwrap() {
             let path: PathBuf = entry.unwrap().path();
-            let rel = path.strip_prefix(root).unwrap().to_string_lossy().replace('\\', "/");
+            let rel = path
+                .strip_prefix(root)
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
             out.insert(rel);
             if path.is_dir() {
                 walk(root, &path, out);
@@ -58,7 +62,9 @@ pub fn place_after(message: &str, file: &str) -> Option<(usize, usize)> {
     let needle = format!("{file}:");
     let mut rest = &message[message.find(&needle)? + needle.len()..];
     let mut number = || -> Option<usize> {
-        let end = rest.find(|c: char| !c.is_ascii_digit()).unwrap_or(rest.len());
+        let end = rest
+            .find(|c: char| !c.is_ascii_digit())
+            .unwrap_or(rest.len());
         let n = rest[..end].parse().ok()?;
         rest = rest[end..].strip_prefix(':')?;
         Some(n)
@@ -97,7 +103,12 @@ pub fn gltf() -> String {
 /// A square of side 2 in the XY plane facing +Z: 4 vertices, 6 indices (u16), 48 + 12 bytes.
 fn gltf_parts(embedded: bool) -> (String, Vec<u8>) {
     let mut bin = Vec::new();
-    for p in [[-1.0f32, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]] {
+    for p in [
+        [-1.0f32, -1.0, 0.0],
+        [1.0, -1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [-1.0, 1.0, 0.0],
+    ] {
         for c in p {
             bin.extend_from_slice(&c.to_le_bytes());
         }
@@ -136,7 +147,11 @@ fn base64(bytes: &[u8]) -> String {
     const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::new();
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         for i in 0..4 {
             if i <= chunk.len() {
@@ -150,7 +165,8 @@ fn base64(bytes: &[u8]) -> String {
 }
 
 /// A small valid scene: a sphere, 64 x 48.
-pub const GOOD_SCENE: &str = "[image]\nwidth = 64\nheight = 48\n[[object]]\nmesh = \"sphere\"\nsegments = 16\n";
+pub const GOOD_SCENE: &str =
+    "[image]\nwidth = 64\nheight = 48\n[[object]]\nmesh = \"sphere\"\nsegments = 16\n";
 
 #[test]
 fn base64_matches_the_rfc_examples() {
@@ -161,6 +177,9 @@ fn base64_matches_the_rfc_examples() {
 
 #[test]
 fn place_is_found_after_the_file_name() {
-    assert_eq!(place_after("illum: a/s.toml:12:8: bad", "s.toml"), Some((12, 8)));
+    assert_eq!(
+        place_after("illum: a/s.toml:12:8: bad", "s.toml"),
+        Some((12, 8))
+    );
     assert_eq!(place_after("illum: s.toml: bad", "s.toml"), None);
 }

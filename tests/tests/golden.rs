@@ -51,13 +51,19 @@ fn every_scene_matches_its_golden_image() {
                             .ok()
                             .map(|()| p)
                     })
-                    .map_or_else(String::new, |p| format!(" (render kept in {})", p.display()));
+                    .map_or_else(String::new, |p| {
+                        format!(" (render kept in {})", p.display())
+                    });
                 failures.push(format!("{name}: {d}{kept}"));
             }
             Some(d) => println!("{name}: {d}"),
         }
     }
-    assert!(failures.is_empty(), "golden mismatches:\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "golden mismatches:\n{}",
+        failures.join("\n")
+    );
 }
 
 #[test]

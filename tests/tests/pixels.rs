@@ -80,8 +80,10 @@ fn centre_with_the_light_at_the_eye_adds_ks() {
         0.5 * 0.4 + 0.25 * (0.4 + 0.3),
     ];
     for specular in ["phong", "blinn"] {
-        let text = head_on(light, material, "phong")
-            .replace("mode = \"phong\"", &format!("mode = \"phong\"\nspecular = \"{specular}\""));
+        let text = head_on(light, material, "phong").replace(
+            "mode = \"phong\"",
+            &format!("mode = \"phong\"\nspecular = \"{specular}\""),
+        );
         let image = render(&scene(&text)).unwrap();
         assert_close(image.get(32, 32), want, 1e-4, specular);
     }
@@ -104,7 +106,10 @@ fn ambient_only_is_ka_ia_on_every_covered_pixel_in_every_mode() {
         // The outline of a unit sphere seen from distance 5 has a radius of tan(asin(0.2)) / tan(15 deg)
         // = 0.762 half-heights, 24.8 pixels: pi 24.8^2 = 1930 pixels (a little fewer: the polygonal
         // outline lies inside the circle).
-        assert!((1800..1960).contains(&covered), "{mode}: {covered} covered pixels");
+        assert!(
+            (1800..1960).contains(&covered),
+            "{mode}: {covered} covered pixels"
+        );
     }
 }
 

@@ -75,8 +75,12 @@ fn flat_gives_one_colour_per_polygon() {
     // 12 segments: 12 x 6 = 72 polygons, about half of them facing the camera.
     assert_eq!(polygons, 72);
     let n_flat = distinct_covered_colours(&flat);
-    assert!(n_flat <= polygons / 2 + 6, "flat: {n_flat} colours for {polygons} polygons");
-    assert!(n_flat >= 20, "flat: only {n_flat} colours");
+    assert!(
+        n_flat <= polygons / 2 + 6,
+        "flat: {n_flat} colours for {polygons} polygons"
+    );
+    // Faces turned away from the light all show Ka Ia alone: one colour among them.
+    assert!(n_flat >= 12, "flat: only {n_flat} colours");
     // Interpolation gives (nearly) every pixel its own colour.
     for (name, image) in [("gouraud", &gouraud), ("phong", &phong)] {
         let n = distinct_covered_colours(image);
@@ -91,11 +95,22 @@ fn flat_gives_one_colour_per_polygon() {
 #[test]
 fn flat_shading_is_the_same_whole_or_triangulated() {
     let rotate = "[10.0, 20.0, 0.0]";
-    let triangulated = scene(12, rotate, OFF_AXIS_LIGHT, SHINY, "polygons = \"triangulate\"");
+    let triangulated = scene(
+        12,
+        rotate,
+        OFF_AXIS_LIGHT,
+        SHINY,
+        "polygons = \"triangulate\"",
+    );
     let whole = scene(12, rotate, OFF_AXIS_LIGHT, SHINY, "polygons = \"scanline\"");
     let (a, _) = render_mode(&triangulated, ShadingMode::Flat);
     let (b, _) = render_mode(&whole, ShadingMode::Flat);
-    let same = a.pixels().iter().zip(b.pixels()).filter(|(p, q)| p == q).count();
+    let same = a
+        .pixels()
+        .iter()
+        .zip(b.pixels())
+        .filter(|(p, q)| p == q)
+        .count();
     // One colour per source polygon either way; only pixels whose centres lie exactly on a
     // polygon's diagonal could go to the other side of it.
     assert!(
@@ -135,5 +150,8 @@ fn gouraud_approaches_phong_as_the_tessellation_grows() {
     let coarse = mean_difference(8);
     let fine = mean_difference(128);
     assert!(coarse > 1e-3, "8 segments: {coarse}");
-    assert!(fine < coarse / 10.0, "128 segments: {fine} vs 8 segments: {coarse}");
+    assert!(
+        fine < coarse / 10.0,
+        "128 segments: {fine} vs 8 segments: {coarse}"
+    );
 }

@@ -66,7 +66,10 @@ fn sphere_lit_from_the_camera_is_mirror_symmetric() {
         let (max, coverage) = mirror_error(&image);
         assert!(max < 1e-2, "{mode}: mirrored pixels differ by {max}");
         // A pixel on the outline may fall on either side of a mirrored edge (the top-left rule).
-        assert!(coverage <= 2 * 81 * 2, "{mode}: {coverage} coverage mismatches");
+        assert!(
+            coverage <= 2 * 81 * 2,
+            "{mode}: {coverage} coverage mismatches"
+        );
     }
 }
 

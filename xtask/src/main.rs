@@ -76,8 +76,16 @@ fn render(names: &[String]) -> Result<(), String> {
     let out_dir = workspace_root().join("target").join("renders");
     std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let mut renderer = Renderer::new();
-    let width = scenes.iter().map(|p| scene_name(p).len()).max().unwrap_or(5).max(5);
-    println!("{:<width$}  {:>9}  {:>9}  {:>8}  files", "scene", "size", "triangles", "ms");
+    let width = scenes
+        .iter()
+        .map(|p| scene_name(p).len())
+        .max()
+        .unwrap_or(5)
+        .max(5);
+    println!(
+        "{:<width$}  {:>9}  {:>9}  {:>8}  files",
+        "scene", "size", "triangles", "ms"
+    );
     let mut failed = 0;
     for path in &scenes {
         let name = scene_name(path);
@@ -144,8 +152,7 @@ fn golden(bless: bool) -> Result<(), String> {
             }
         };
         if bless {
-            illum_image::write_exr(&file, &image, ExrPrecision::F16)
-                .map_err(|e| e.to_string())?;
+            illum_image::write_exr(&file, &image, ExrPrecision::F16).map_err(|e| e.to_string())?;
         } else if previous.is_none() {
             mismatches += 1;
         }
@@ -165,7 +172,9 @@ fn golden(bless: bool) -> Result<(), String> {
         }
         Ok(())
     } else if mismatches > 0 {
-        Err(format!("{mismatches} golden mismatches; `cargo xtask golden --bless` remakes them"))
+        Err(format!(
+            "{mismatches} golden mismatches; `cargo xtask golden --bless` remakes them"
+        ))
     } else {
         Ok(())
     }

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-/// Largest image side the command line accepts (the same limit as the scene format's).
-pub const MAX_SIDE: u32 = 32_768;
+/// Largest image side the command line accepts: the scene format's.
+pub use illum_scene::MAX_SIDE;
 
 /// illum: a headless CPU renderer for the classical illumination models.
 ///
@@ -199,9 +199,28 @@ mod tests {
     #[test]
     fn render_flags_parse() {
         let cli = Cli::try_parse_from([
-            "illum", "render", "s.toml", "-o", "a.png", "-o", "b.exr", "--width", "64",
-            "--shading", "gouraud", "--exposure", "-1.5", "--tone-map", "aces", "--half",
-            "--threads", "2", "--up", "z", "--camera", "1",
+            "illum",
+            "render",
+            "s.toml",
+            "-o",
+            "a.png",
+            "-o",
+            "b.exr",
+            "--width",
+            "64",
+            "--shading",
+            "gouraud",
+            "--exposure",
+            "-1.5",
+            "--tone-map",
+            "aces",
+            "--half",
+            "--threads",
+            "2",
+            "--up",
+            "z",
+            "--camera",
+            "1",
         ])
         .unwrap();
         let Command::Render(r) = cli.command else {
@@ -223,8 +242,24 @@ mod tests {
         for args in [
             &["illum", "render", "s.toml"][..],
             &["illum", "render", "s.toml", "-o", "a.png", "--width", "0"],
-            &["illum", "render", "s.toml", "-o", "a.png", "--shading", "gourad"],
-            &["illum", "render", "s.toml", "-o", "a.png", "--exposure", "nan"],
+            &[
+                "illum",
+                "render",
+                "s.toml",
+                "-o",
+                "a.png",
+                "--shading",
+                "gourad",
+            ],
+            &[
+                "illum",
+                "render",
+                "s.toml",
+                "-o",
+                "a.png",
+                "--exposure",
+                "nan",
+            ],
             &["illum", "render", "s.toml", "-o", "a.png", "--threads", "0"],
             &["illum", "bench", "s.toml", "--frames", "0"],
         ] {

@@ -79,7 +79,12 @@ impl From<SceneError> for CliError {
 #[must_use]
 pub fn one_line(message: &str) -> String {
     let mut out = String::with_capacity(message.len());
-    for (i, line) in message.lines().map(str::trim).filter(|l| !l.is_empty()).enumerate() {
+    for (i, line) in message
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .enumerate()
+    {
         if i > 0 {
             out.push_str("; ");
         }

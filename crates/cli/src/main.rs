@@ -23,18 +23,16 @@ use clap::Parser;
 use illum_image::{Display, ExrPrecision, OutputOptions, ToneMap};
 use illum_raster::Renderer;
 use illum_scene::{
-    Interpolation, ModelOptions, Overrides, Prepared, Scene, ShadingMode, SpecularModel, UpAxis,
+    ImageSpec, Interpolation, ModelOptions, Overrides, Prepared, Scene, ShadingMode, SpecularModel,
+    UpAxis,
 };
 
 use crate::args::{
-    BenchArgs, Cli, Command, FrameArgs, InfoArgs, InterpolationArg, MAX_SIDE, ModelArgs,
-    RenderArgs, ShadingArg, SpecularArg, ToneMapArg, UpArg,
+    BenchArgs, Cli, Command, FrameArgs, InfoArgs, InterpolationArg, ModelArgs, RenderArgs,
+    ShadingArg, SpecularArg, ToneMapArg, UpArg,
 };
 use crate::error::{CliError, one_line};
 use crate::progress::Progress;
-
-/// Most samples a frame may hold (width x height x samples^2), so a typo cannot exhaust memory.
-const MAX_SAMPLES: u64 = 1 << 28;
 
 fn main() -> ExitCode {
     install_panic_hook();
@@ -105,6 +103,7 @@ fn render(a: &RenderArgs) -> Result<(), CliError> {
         let scene = load(&a.input, &a.model, &a.frame)?;
         let progress = Progress::start(format!("rendering {}", a.input.display()));
         let prepared = Prepared::new(&scene)?;
+        require_triangles(&a.input, &prepared)?;
         let mut renderer = Renderer::new();
         let image = prepared.render(&mut renderer)?;
         progress.finish();
@@ -142,6 +141,7 @@ fn bench(a: &BenchArgs) -> Result<(), CliError> {
     with_threads(a.threads, || {
         let scene = load(&a.input, &a.model, &a.frame)?;
         let prepared = Prepared::new(&scene)?;
+        require_triangles(&a.input, &prepared)?;
         let mut renderer = Renderer::new();
         let progress = Progress::start(format!("benchmarking {}", a.input.display()));
         let first = prepared.render(&mut renderer)?;
@@ -179,27 +179,28 @@ fn load(path: &Path, model: &ModelArgs, frame: &FrameArgs) -> Result<Scene, CliE
     };
     let mut scene = Scene::load(path, &options)?;
     scene.apply(&overrides(frame));
-    check_size(
-        path,
-        scene.image.width,
-        scene.image.height,
-        scene.image.samples,
-    )?;
+    check_size(path, &scene.image)?;
     Ok(scene)
 }
 
-/// Rejects frames that would exhaust memory: any side above [`MAX_SIDE`], or more than
-/// [`MAX_SAMPLES`] samples in all.
-fn check_size(path: &Path, width: u32, height: u32, samples: u32) -> Result<(), CliError> {
-    let total = u64::from(width) * u64::from(height) * u64::from(samples) * u64::from(samples);
-    if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE || total > MAX_SAMPLES {
+/// An empty model (a file with no faces) is bad input, not a blank image.
+fn require_triangles(path: &Path, prepared: &Prepared) -> Result<(), CliError> {
+    if prepared.triangle_count() == 0 {
         return Err(CliError::Usage(format!(
-            "{}: image {width}x{height} with {samples}x{samples} samples per pixel is too large \
-             (at most {MAX_SIDE} per side and {MAX_SAMPLES} samples in all)",
+            "{}: nothing to render: the meshes hold no faces",
             path.display()
         )));
     }
     Ok(())
+}
+
+/// Rejects frames that would exhaust memory (the scene format's limits: each side at most
+/// [`illum_scene::MAX_SIDE`], at most [`illum_scene::MAX_SAMPLES_PER_FRAME`] samples in all), here
+/// because flags may have changed the size after the scene was checked.
+fn check_size(path: &Path, image: &ImageSpec) -> Result<(), CliError> {
+    image
+        .check_limits()
+        .map_err(|message| CliError::Usage(format!("{}: {message}", path.display())))
 }
 
 fn overrides(frame: &FrameArgs) -> Overrides {
@@ -282,21 +283,44 @@ mod tests {
     #[test]
     fn summary_of_odd_and_even_counts() {
         let s = Summary::of(&mut [5.0, 1.0, 3.0]);
-        assert_eq!(s, Summary { median: 3.0, min: 1.0, max: 5.0 });
+        assert_eq!(
+            s,
+            Summary {
+                median: 3.0,
+                min: 1.0,
+                max: 5.0
+            }
+        );
         let s = Summary::of(&mut [4.0, 1.0, 3.0, 2.0]);
-        assert_eq!(s, Summary { median: 2.5, min: 1.0, max: 4.0 });
+        assert_eq!(
+            s,
+            Summary {
+                median: 2.5,
+                min: 1.0,
+                max: 4.0
+            }
+        );
     }
 
     #[test]
     fn size_limits() {
         let p = Path::new("s.toml");
-        assert!(check_size(p, 640, 480, 4).is_ok());
-        assert!(check_size(p, 16384, 16384, 1).is_ok());
-        assert!(check_size(p, 16384, 16384, 2).is_err());
-        assert!(check_size(p, 32769, 1, 1).is_err());
-        assert!(check_size(p, 0, 10, 1).is_err());
-        let e = check_size(p, 40000, 480, 1).unwrap_err();
+        let spec = |width, height, samples| ImageSpec {
+            width,
+            height,
+            samples,
+            ..ImageSpec::default()
+        };
+        assert!(check_size(p, &spec(640, 480, 4)).is_ok());
+        assert!(check_size(p, &spec(16384, 16384, 1)).is_ok());
+        assert!(check_size(p, &spec(16384, 16384, 2)).is_err());
+        assert!(check_size(p, &spec(32769, 1, 1)).is_err());
+        assert!(check_size(p, &spec(0, 10, 1)).is_err());
+        let e = check_size(p, &spec(40000, 480, 1)).unwrap_err();
         assert_eq!(e.exit_code(), 2);
-        assert!(e.to_string().starts_with("s.toml: image 40000x480"));
+        assert!(
+            e.to_string().starts_with("s.toml: image size 40000x480"),
+            "{e}"
+        );
     }
 }

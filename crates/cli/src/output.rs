@@ -17,8 +17,6 @@ use crate::interrupt;
 pub struct Output {
     /// The path the user asked for.
     pub path: PathBuf,
-    /// The format its extension picks.
-    pub format: Format,
 }
 
 /// Checks every output path before any work is done: a supported extension, an existing parent
@@ -27,14 +25,15 @@ pub fn plan(paths: &[PathBuf]) -> Result<Vec<Output>, CliError> {
     let mut outputs: Vec<Output> = Vec::with_capacity(paths.len());
     for path in paths {
         let shown = path.display();
-        let Ok(format) = Format::from_path(path) else {
-            let ext = path
-                .extension()
-                .map_or_else(|| "none".to_owned(), |e| format!("\"{}\"", e.to_string_lossy()));
+        if Format::from_path(path).is_err() {
+            let ext = path.extension().map_or_else(
+                || "none".to_owned(),
+                |e| format!("\"{}\"", e.to_string_lossy()),
+            );
             return Err(CliError::Usage(format!(
                 "{shown}: unsupported output extension {ext}, expected png, jpg, jpeg or exr"
             )));
-        };
+        }
         if path.is_dir() {
             return Err(CliError::Usage(format!(
                 "{shown}: output path is a folder, expected a file name"
@@ -53,14 +52,9 @@ pub fn plan(paths: &[PathBuf]) -> Result<Vec<Output>, CliError> {
             )));
         }
         if outputs.iter().any(|o| same_path(&o.path, path)) {
-            return Err(CliError::Usage(format!(
-                "{shown}: output named twice"
-            )));
+            return Err(CliError::Usage(format!("{shown}: output named twice")));
         }
-        outputs.push(Output {
-            path: path.clone(),
-            format,
-        });
+        outputs.push(Output { path: path.clone() });
     }
     Ok(outputs)
 }
@@ -69,7 +63,11 @@ pub fn plan(paths: &[PathBuf]) -> Result<Vec<Output>, CliError> {
 ///
 /// Holds the interrupt lock for the whole write phase, so a SIGINT waits for the writes in flight
 /// and then removes the staging files instead of leaving half of them.
-pub fn write_all(outputs: &[Output], image: &Image, options: &OutputOptions) -> Result<(), CliError> {
+pub fn write_all(
+    outputs: &[Output],
+    image: &Image,
+    options: &OutputOptions,
+) -> Result<(), CliError> {
     let mut pending = interrupt::lock();
     let result = (|| {
         let mut staged = Vec::with_capacity(outputs.len());
@@ -124,7 +122,11 @@ fn same_path(a: &Path, b: &Path) -> bool {
         return true;
     }
     // Same folder (canonical) and same file name.
-    let canon = |p: &Path| fs::canonicalize(parent_of(p)).ok().map(|d| d.join(p.file_name().unwrap_or_default()));
+    let canon = |p: &Path| {
+        fs::canonicalize(parent_of(p))
+            .ok()
+            .map(|d| d.join(p.file_name().unwrap_or_default()))
+    };
     matches!((canon(a), canon(b)), (Some(x), Some(y)) if x == y)
 }
 
@@ -139,7 +141,10 @@ mod tests {
         assert_eq!(s.extension().unwrap(), "PNG");
         let name = s.file_name().unwrap().to_string_lossy().into_owned();
         assert_eq!(name, format!(".illum-{}-3.PNG", std::process::id()));
-        assert_eq!(staging_path(Path::new("x.exr"), 0).parent(), Some(Path::new(".")));
+        assert_eq!(
+            staging_path(Path::new("x.exr"), 0).parent(),
+            Some(Path::new("."))
+        );
     }
 
     #[test]
@@ -155,7 +160,7 @@ mod tests {
             (d.to_path_buf(), "unsupported"),
         ];
         for (path, expected) in messages {
-            let e = plan(&[path.clone()]).unwrap_err();
+            let e = plan(std::slice::from_ref(&path)).unwrap_err();
             assert_eq!(e.exit_code(), 2);
             let text = e.to_string();
             assert!(text.contains(expected), "{text}");

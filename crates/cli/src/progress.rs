@@ -8,7 +8,7 @@ use std::time::Duration;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// How long work runs before the spinner appears.
-const DELAY: Duration = Duration::from_millis(1000);
+const DELAY: Duration = Duration::from_secs(1);
 
 /// A spinner that shows itself after [`DELAY`]; dropping it (or [`Progress::finish`]) clears it.
 pub struct Progress {
