@@ -231,6 +231,20 @@ fn fill_channel(pixels: &mut [[f32; 4]], c: usize, samples: &FlatSamples) {
 mod tests {
     use super::*;
 
+    #[test]
+    fn parallel_and_sequential_encodings_are_identical() {
+        // 200 rows = 13 chunks of 16 lines, compressed on several threads.
+        let mut image = Image::new(97, 200);
+        for (i, p) in image.pixels_mut().iter_mut().enumerate() {
+            let v = (i as f32 * 0.618).fract();
+            *p = [v, v * v, 1.0 - v, 0.5];
+        }
+        let parallel = encode(&image, ExrPrecision::F32, Path::new("p"), true).unwrap();
+        let sequential = encode(&image, ExrPrecision::F32, Path::new("s"), false).unwrap();
+        assert_eq!(parallel, sequential);
+        assert_eq!(decode_exr(&parallel).unwrap(), image);
+    }
+
     fn names(list: &[&str]) -> Vec<String> {
         list.iter().map(|s| (*s).to_string()).collect()
     }

@@ -11,9 +11,19 @@ use crate::atomic::{read_file, write_atomic};
 use crate::tone::to_8bit;
 use crate::{Display, Format, Image, ImageError, MEMORY, srgb_decode};
 
-/// PNG deflate setting. Measured on a 640x480 render-like image (2 shared cores, see the crate
-/// benchmark `encode`): `Fast` gives files several times larger, `Best` is many times slower than
-/// `Default` for a few percent, so `Default` (zlib-like balanced) with adaptive filtering it is.
+/// PNG deflate setting, `Default` with adaptive filtering. Measured with `benches/encode.rs` on a
+/// 640x480 render-like frame (sky gradient, checkered floor, two shaded spheres), 2 shared cores:
+///
+/// | setting        | bytes  | encode  |
+/// |----------------|--------|---------|
+/// | `Fast`         | 69 972 | ~3-6 ms |
+/// | `Level(3)`     | 48 880 | ~17 ms  |
+/// | `Default`      | 43 294 | ~35 ms  |
+/// | `Best` (= 9)   | 41 503 | ~89 ms  |
+///
+/// On an 800x800 synthetic image with flat regions (OpenEXR's BrightRings) `Fast` is 3.2 times the
+/// size of `Default`; only on noisy photographs does `Fast` match it. Renders have flat regions,
+/// so the balanced level; `Best` costs 2.5 times the time for 4 %.
 const PNG_COMPRESSION: CompressionType = CompressionType::Default;
 
 /// Default JPEG quality, used when 0 is asked for.

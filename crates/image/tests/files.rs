@@ -258,6 +258,46 @@ fn reads_tiled_half_piz_and_every_compression() {
 }
 
 #[test]
+fn reads_the_full_resolution_of_mip_maps() {
+    use exr::math::RoundingMode;
+    let full = exr::prelude::Vec2(16usize, 8usize);
+    let levels: Vec<_> = exr::meta::mip_map_levels(RoundingMode::Down, full).collect();
+    assert!(levels.len() > 1);
+    let channel = |name: &'static str, value: f32| {
+        let level_data = levels
+            .iter()
+            .enumerate()
+            .map(|(i, (_, size))| FlatSamples::F32(vec![value + i as f32; size.area()]))
+            .collect();
+        AnyChannel::new(
+            name,
+            exr::prelude::Levels::Mip {
+                rounding_mode: RoundingMode::Down,
+                level_data,
+            },
+        )
+    };
+    let layer = Layer::new(
+        full,
+        LayerAttributes::default(),
+        Encoding::FAST_LOSSLESS, // tiled, as mip maps require
+        AnyChannels::sort(SmallVec::from_vec(vec![
+            channel("R", 0.5),
+            channel("G", 10.0),
+            channel("B", 20.0),
+        ])),
+    );
+    let mut bytes = Vec::new();
+    exr::prelude::Image::from_layer(layer)
+        .write()
+        .to_buffered(std::io::Cursor::new(&mut bytes))
+        .unwrap();
+    let image = decode_exr(&bytes).unwrap();
+    assert_eq!((image.width(), image.height()), (16, 8));
+    assert!(image.pixels().iter().all(|p| *p == [0.5, 10.0, 20.0, 1.0]));
+}
+
+#[test]
 fn picks_the_first_layer_with_colour() {
     let depth = layer(
         Some("aux"),
