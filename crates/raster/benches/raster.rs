@@ -14,7 +14,11 @@ fn uv_sphere(segments: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
         let theta = std::f32::consts::PI * i as f32 / t as f32;
         for j in 0..s {
             let phi = std::f32::consts::TAU * j as f32 / s as f32;
-            pos.push(Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin()));
+            pos.push(Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            ));
         }
     }
     pos.push(Vec3::NEG_Y);
@@ -25,7 +29,12 @@ fn uv_sphere(segments: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
         tris.push([0, ring(1, j), ring(1, j + 1)]);
         tris.push([south, ring(t - 1, j + 1), ring(t - 1, j)]);
         for i in 1..t - 1 {
-            let (a, b, c, d) = (ring(i, j), ring(i, j + 1), ring(i + 1, j), ring(i + 1, j + 1));
+            let (a, b, c, d) = (
+                ring(i, j),
+                ring(i, j + 1),
+                ring(i + 1, j),
+                ring(i + 1, j + 1),
+            );
             tris.push([a, c, b]);
             tris.push([b, c, d]);
         }
@@ -60,13 +69,19 @@ fn bench(c: &mut Criterion) {
         positions: &positions,
         normals: &normals,
         colors: None,
-        primitives: Primitives::Triangles { triangles: &triangles, source_face: &source_face },
+        primitives: Primitives::Triangles {
+            triangles: &triangles,
+            source_face: &source_face,
+        },
         face_normals: &face_normals,
         face_centroids: &face_centroids,
         face_materials: &face_materials,
         materials: &materials,
     };
-    let camera = Camera { eye: Vec3::new(0.0, 0.0, 2.7), ..Camera::default() };
+    let camera = Camera {
+        eye: Vec3::new(0.0, 0.0, 2.7),
+        ..Camera::default()
+    };
     let lighting = Lighting {
         ambient: Vec3::splat(0.2),
         lights: vec![Light::point(Vec3::new(3.0, 3.0, 5.0), Vec3::ONE)],
@@ -75,11 +90,21 @@ fn bench(c: &mut Criterion) {
     let mut renderer = Renderer::new();
     let mut group = c.benchmark_group("sphere_998k_1080p");
     group.sample_size(20);
-    for (name, shading) in [("phong", ShadingMode::Phong), ("gouraud", ShadingMode::Gouraud)] {
-        let settings = Settings { width: 1920, height: 1080, shading, ..Settings::default() };
+    for (name, shading) in [
+        ("phong", ShadingMode::Phong),
+        ("gouraud", ShadingMode::Gouraud),
+    ] {
+        let settings = Settings {
+            width: 1920,
+            height: 1080,
+            shading,
+            ..Settings::default()
+        };
         group.bench_function(name, |b| {
             b.iter(|| {
-                renderer.render(&camera, &lighting, &[mesh], &settings).map(|f| f.pixels()[0][3])
+                renderer
+                    .render(&camera, &lighting, &[mesh], &settings)
+                    .map(|f| f.pixels()[0][3])
             });
         });
     }

@@ -107,7 +107,7 @@ impl Viewport {
     /// snapped to the nearest grid point. `None` if not finite, `w <= 0` or past the limit.
     #[inline]
     pub fn snap(&self, c: Vec4) -> Option<ScreenVert> {
-        if !(c.w > 0.0) {
+        if c.w.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
         let q = 1.0 / c.w;

@@ -113,7 +113,7 @@ pub(crate) fn last_at(v: i32) -> i32 {
 #[inline]
 fn ceil_div(n: i64, d: i64) -> i64 {
     if n >= 0 {
-        ((n as u64 + d as u64 - 1) / d as u64) as i64
+        (n as u64).div_ceil(d as u64) as i64
     } else {
         -(((-n) as u64 / d as u64) as i64)
     }
@@ -226,8 +226,7 @@ pub(crate) fn raster_triangle(
         }
         let row_origin = origin + dady * ((j as f32 + 0.5) - ay);
         let mut val = row_origin + dadx * (k0 - kref) as f32;
-        let mut k = k0;
-        for (z, slot) in s.zpq[lo..hi].iter_mut().zip(&mut s.ids[lo..hi]) {
+        for (k, (z, slot)) in (k0..).zip(s.zpq[lo..hi].iter_mut().zip(&mut s.ids[lo..hi])) {
             if k & (BLOCK - 1) == 0 {
                 val = row_origin + dadx * (k - kref) as f32;
             }
@@ -236,7 +235,6 @@ pub(crate) fn raster_triangle(
                 *slot = id;
             }
             val += dadx;
-            k += 1;
         }
     }
     covered
@@ -350,8 +348,7 @@ pub(crate) fn raster_polygon<F: FnMut(&[Vec4; 3]) -> Vec3>(
                 [q.a[0] + d[0] * t, q.a[1] + d[1] * t, q.a[2] + d[2] * t]
             };
             let mut val = at(k0);
-            let mut k = k0;
-            for (z, slot) in zpq[lo..hi].iter_mut().zip(&mut ids[lo..hi]) {
+            for (k, (z, slot)) in (k0..).zip(zpq[lo..hi].iter_mut().zip(&mut ids[lo..hi])) {
                 if k & (BLOCK - 1) == 0 {
                     val = at(k);
                 }
@@ -364,7 +361,6 @@ pub(crate) fn raster_polygon<F: FnMut(&[Vec4; 3]) -> Vec3>(
                 val[0] += d[0];
                 val[1] += d[1];
                 val[2] += d[2];
-                k += 1;
             }
         }
     }

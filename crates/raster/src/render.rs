@@ -25,6 +25,7 @@ const VERTEX_CHUNK: usize = 4096;
 const DEFAULT_TILE: u32 = 64;
 
 /// Where a mesh's data sits in the frame-wide buffers.
+#[allow(clippy::struct_field_names)]
 #[derive(Clone, Copy, Debug, Default)]
 struct MeshInfo {
     vert_base: usize,
@@ -631,7 +632,10 @@ fn validate_meshes(meshes: &[DrawMesh<'_>]) -> Result<usize, RasterError> {
         }
         let nm = mesh.materials.len();
         let too_big = |i: &u32| *i as usize >= nm;
-        if mesh.face_materials.par_chunks(1 << 16).any(|c| c.iter().any(too_big))
+        if mesh
+            .face_materials
+            .par_chunks(1 << 16)
+            .any(|c| c.iter().any(too_big))
             && let Some(f) = mesh.face_materials.iter().position(too_big)
         {
             let bad = mesh.face_materials[f];

@@ -2,7 +2,9 @@
 
 mod common;
 
-use common::{Geo, ambient_only, eye_ray, flat_camera, inside_polygon, uv_sphere, window_of, world_at};
+use common::{
+    Geo, ambient_only, eye_ray, flat_camera, inside_polygon, uv_sphere, window_of, world_at,
+};
 use glam::Vec3;
 use illum_lighting::{Light, Lighting, Material};
 use illum_raster::{Camera, Interpolation, Renderer, Settings, ShadingMode};
@@ -12,7 +14,13 @@ const W: u32 = 96;
 const H: u32 = 64;
 
 fn settings(samples: u32) -> Settings {
-    Settings { width: W, height: H, samples, cull_backfaces: false, ..Settings::default() }
+    Settings {
+        width: W,
+        height: H,
+        samples,
+        cull_backfaces: false,
+        ..Settings::default()
+    }
 }
 
 /// Screen-space triangles (window pixels) as a mesh in the plane z = -1 of [`flat_camera`].
@@ -30,10 +38,17 @@ fn assert_covers_once(counts: &[u32], s: u32, boundary: &[(f64, f64)], margin: f
         for k in 0..ws {
             let c = counts[(j * ws + k) as usize];
             assert!(c <= 1, "sample ({k}, {j}) covered {c} times");
-            let p = ((f64::from(k) + 0.5) / f64::from(s), (f64::from(j) + 0.5) / f64::from(s));
+            let p = (
+                (f64::from(k) + 0.5) / f64::from(s),
+                (f64::from(j) + 0.5) / f64::from(s),
+            );
             let (inside, dist) = inside_polygon(p, boundary);
             if dist * f64::from(s) > margin {
-                assert_eq!(c, u32::from(inside), "sample ({k}, {j}) at {p:?}, inside {inside}");
+                assert_eq!(
+                    c,
+                    u32::from(inside),
+                    "sample ({k}, {j}) at {p:?}, inside {inside}"
+                );
             }
         }
     }
@@ -109,11 +124,18 @@ proptest! {
 #[test]
 fn image_border_loses_and_doubles_nothing() {
     for extent in [300.0, 1.0e7] {
-        let p = [(-extent, -extent), (extent, -extent), (extent, extent), (-extent, extent)];
+        let p = [
+            (-extent, -extent),
+            (extent, -extent),
+            (extent, extent),
+            (-extent, extent),
+        ];
         let geo = screen_mesh(&p, vec![[0, 1, 2], [0, 2, 3]]);
         let mut r = Renderer::new();
         for s in [1, 3] {
-            let counts = r.sample_coverage(&flat_camera(), &[geo.mesh()], &settings(s)).unwrap();
+            let counts = r
+                .sample_coverage(&flat_camera(), &[geo.mesh()], &settings(s))
+                .unwrap();
             assert!(counts.iter().all(|&c| c == 1), "extent {extent}, S = {s}");
         }
     }
@@ -124,7 +146,7 @@ fn image_border_loses_and_doubles_nothing() {
 fn square_coverage_equals_area() {
     let lighting = Lighting::default();
     let mut r = Renderer::new();
-    for angle in [0.0f64, 0.3, 0.7854, 1.1] {
+    for angle in [0.0f64, 0.3, std::f64::consts::FRAC_PI_4, 1.1] {
         for s in [1u32, 4] {
             let (cx, cy, half) = (47.3, 31.6, 17.2);
             let (sn, cs) = angle.sin_cos();
@@ -133,7 +155,9 @@ fn square_coverage_equals_area() {
                 .map(|&(u, v)| (cx + half * (u * cs - v * sn), cy + half * (u * sn + v * cs)))
                 .collect();
             let geo = screen_mesh(&corners, vec![[0, 1, 2], [0, 2, 3]]);
-            let f = r.render(&flat_camera(), &lighting, &[geo.mesh()], &settings(s)).unwrap();
+            let f = r
+                .render(&flat_camera(), &lighting, &[geo.mesh()], &settings(s))
+                .unwrap();
             let covered: f64 = f.pixels().iter().map(|p| f64::from(p[3])).sum();
             let area = (2.0 * half) * (2.0 * half);
             let perimeter = 8.0 * half;
@@ -149,9 +173,16 @@ fn square_coverage_equals_area() {
 /// on a tilted triangle (whose depth varies, so screen and perspective differ).
 #[test]
 fn screen_mode_is_linear_in_window_space() {
-    let camera = Camera { eye: Vec3::new(0.3, 0.2, 2.0), target: Vec3::ZERO, ..Camera::default() };
-    let positions =
-        vec![Vec3::new(-1.0, -0.8, 0.6), Vec3::new(1.2, -0.5, -1.5), Vec3::new(0.1, 1.0, 0.0)];
+    let camera = Camera {
+        eye: Vec3::new(0.3, 0.2, 2.0),
+        target: Vec3::ZERO,
+        ..Camera::default()
+    };
+    let positions = vec![
+        Vec3::new(-1.0, -0.8, 0.6),
+        Vec3::new(1.2, -0.5, -1.5),
+        Vec3::new(0.1, 1.0, 0.0),
+    ];
     let vp = camera.view_projection(W as f32 / H as f32);
     let f = |x: f32, y: f32| Vec3::new(0.01 * x + 0.1, 0.015 * y + 0.05, 0.2 + 0.004 * (x - y));
     let colors = positions
@@ -166,7 +197,11 @@ fn screen_mode_is_linear_in_window_space() {
     geo.colors = Some(colors);
     let mut r = Renderer::new();
     for shading in [ShadingMode::Gouraud, ShadingMode::Phong] {
-        let s = Settings { shading, interpolation: Interpolation::Screen, ..settings(1) };
+        let s = Settings {
+            shading,
+            interpolation: Interpolation::Screen,
+            ..settings(1)
+        };
         let frame = r.render(&camera, &lighting, &[geo.mesh()], &s).unwrap();
         let mut seen = 0;
         for y in 0..H {
@@ -178,7 +213,10 @@ fn screen_mode_is_linear_in_window_space() {
                 seen += 1;
                 let want = f(x as f32 + 0.5, y as f32 + 0.5);
                 let got = Vec3::new(p[0], p[1], p[2]);
-                assert!((got - want).abs().max_element() < 2e-4, "{shading:?} ({x}, {y}): {got} vs {want}");
+                assert!(
+                    (got - want).abs().max_element() < 2e-4,
+                    "{shading:?} ({x}, {y}): {got} vs {want}"
+                );
             }
         }
         assert!(seen > 500, "{seen} pixels");
@@ -199,16 +237,27 @@ fn perspective_mode_matches_ray_plane_intersection() {
     };
     let (x0, x1, z0, z1) = (-20.0f32, 20.0f32, -1.0f32, -60.0f32);
     let uv = |p: Vec3| Vec3::new((p.x - x0) / (x1 - x0), (p.z - z0) / (z1 - z0), 0.0);
-    let positions =
-        vec![Vec3::new(x0, -1.0, z0), Vec3::new(x1, -1.0, z0), Vec3::new(x1, -1.0, z1), Vec3::new(x0, -1.0, z1)];
+    let positions = vec![
+        Vec3::new(x0, -1.0, z0),
+        Vec3::new(x1, -1.0, z0),
+        Vec3::new(x1, -1.0, z1),
+        Vec3::new(x0, -1.0, z1),
+    ];
     let (lighting, material) = ambient_only();
     let mut geo = Geo::triangles(positions.clone(), vec![[0, 1, 2], [0, 2, 3]], material);
     geo.colors = Some(positions.iter().map(|&p| uv(p)).collect());
     let mut r = Renderer::new();
     let mut worst_screen = 0.0f32;
     for interpolation in [Interpolation::Perspective, Interpolation::Screen] {
-        let s = Settings { interpolation, shading: ShadingMode::Phong, ..settings(1) };
-        let frame = r.render(&camera, &lighting, &[geo.mesh()], &s).unwrap().clone();
+        let s = Settings {
+            interpolation,
+            shading: ShadingMode::Phong,
+            ..settings(1)
+        };
+        let frame = r
+            .render(&camera, &lighting, &[geo.mesh()], &s)
+            .unwrap()
+            .clone();
         let mut seen = 0;
         for y in 0..H {
             for x in 0..W {
@@ -231,7 +280,10 @@ fn perspective_mode_matches_ray_plane_intersection() {
         }
         assert!(seen > 1000, "{seen}");
     }
-    assert!(worst_screen > 0.05, "screen mode should differ: {worst_screen}");
+    assert!(
+        worst_screen > 0.05,
+        "screen mode should differ: {worst_screen}"
+    );
 }
 
 /// A ground triangle whose apex is behind the eye: only the part in front of the near plane
@@ -246,7 +298,11 @@ fn near_crossing_triangle_shows_only_its_visible_part() {
         near: 2.0,
         far: 50.0,
     };
-    let tri = [Vec3::new(-8.0, -1.0, -20.0), Vec3::new(8.0, -1.0, -20.0), Vec3::new(0.5, -1.0, 6.0)];
+    let tri = [
+        Vec3::new(-8.0, -1.0, -20.0),
+        Vec3::new(8.0, -1.0, -20.0),
+        Vec3::new(0.5, -1.0, 6.0),
+    ];
     let geo = Geo::triangles(tri.to_vec(), vec![[0, 1, 2]], Material::default());
     let lighting = Lighting {
         ambient: Vec3::ONE,
@@ -267,7 +323,10 @@ fn near_crossing_triangle_shows_only_its_visible_part() {
     };
     let mut r = Renderer::new();
     for shading in [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong] {
-        let s = Settings { shading, ..settings(1) };
+        let s = Settings {
+            shading,
+            ..settings(1)
+        };
         let frame = r.render(&camera, &lighting, &[geo.mesh()], &s).unwrap();
         let mut n = 0;
         for y in 0..H {
@@ -281,7 +340,11 @@ fn near_crossing_triangle_shows_only_its_visible_part() {
                     let near_edge = [(0.02, 0.0), (-0.02, 0.0), (0.0, 0.02), (0.0, -0.02)]
                         .iter()
                         .any(|&(dx, dy)| covered_at(cx + dx, cy + dy) != want);
-                    assert!(near_edge, "{shading:?} ({x}, {y}): got {}, want {want}", p[3]);
+                    assert!(
+                        near_edge,
+                        "{shading:?} ({x}, {y}): got {}, want {want}",
+                        p[3]
+                    );
                 }
             }
         }
@@ -296,12 +359,24 @@ fn near_crossing_triangle_shows_only_its_visible_part() {
 #[test]
 fn behind_the_eye_and_nan_render_nothing() {
     let camera = flat_camera();
-    let lighting = Lighting { ambient: Vec3::ONE, ..Lighting::default() };
-    let behind =
-        Geo::triangles(vec![Vec3::new(-1.0, -1.0, 1.0), Vec3::new(1.0, -1.0, 1.0), Vec3::new(0.0, 1.0, 2.0)], vec![[0, 1, 2]], Material::default());
+    let lighting = Lighting {
+        ambient: Vec3::ONE,
+        ..Lighting::default()
+    };
+    let behind = Geo::triangles(
+        vec![
+            Vec3::new(-1.0, -1.0, 1.0),
+            Vec3::new(1.0, -1.0, 1.0),
+            Vec3::new(0.0, 1.0, 2.0),
+        ],
+        vec![[0, 1, 2]],
+        Material::default(),
+    );
     let mut r = Renderer::new();
     for s in [1, 2] {
-        let f = r.render(&camera, &lighting, &[behind.mesh()], &settings(s)).unwrap();
+        let f = r
+            .render(&camera, &lighting, &[behind.mesh()], &settings(s))
+            .unwrap();
         assert!(f.pixels().iter().all(|p| *p == [0.0; 4]));
         assert_eq!(r.stats().triangles_drawn, 0);
     }
@@ -319,9 +394,15 @@ fn behind_the_eye_and_nan_render_nothing() {
     );
     nan.normals[4] = Vec3::NAN;
     for shading in [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong] {
-        let s = Settings { shading, ..settings(1) };
+        let s = Settings {
+            shading,
+            ..settings(1)
+        };
         let f = r.render(&camera, &lighting, &[nan.mesh()], &s).unwrap();
-        assert!(f.pixels().iter().flatten().all(|v| v.is_finite()), "{shading:?}");
+        assert!(
+            f.pixels().iter().flatten().all(|v| v.is_finite()),
+            "{shading:?}"
+        );
         assert!(f.pixels().iter().any(|p| p[3] == 1.0));
         assert_eq!(r.stats().triangles_drawn, 1);
     }
@@ -331,12 +412,22 @@ fn behind_the_eye_and_nan_render_nothing() {
 #[test]
 fn back_faces_are_culled() {
     let camera = flat_camera();
-    let lighting = Lighting { ambient: Vec3::ONE, ..Lighting::default() };
-    let ccw = [Vec3::new(-0.5, -0.5, -1.0), Vec3::new(0.5, -0.5, -1.0), Vec3::new(0.0, 0.5, -1.0)];
+    let lighting = Lighting {
+        ambient: Vec3::ONE,
+        ..Lighting::default()
+    };
+    let ccw = [
+        Vec3::new(-0.5, -0.5, -1.0),
+        Vec3::new(0.5, -0.5, -1.0),
+        Vec3::new(0.0, 0.5, -1.0),
+    ];
     let mut r = Renderer::new();
     for (tri, drawn) in [([0, 1, 2], 1), ([0, 2, 1], 0)] {
         let geo = Geo::triangles(ccw.to_vec(), vec![tri], Material::default());
-        let s = Settings { cull_backfaces: true, ..settings(1) };
+        let s = Settings {
+            cull_backfaces: true,
+            ..settings(1)
+        };
         let f = r.render(&camera, &lighting, &[geo.mesh()], &s).unwrap();
         let covered = f.pixels().iter().filter(|p| p[3] > 0.0).count();
         assert_eq!(r.stats().triangles_drawn, drawn);
@@ -349,32 +440,60 @@ fn back_faces_are_culled() {
 fn output_is_independent_of_threads_and_tiles() {
     let sphere = uv_sphere(24, Material::grey(0.1, 0.6, 0.5, 30.0));
     let ground = Geo::triangles(
-        vec![Vec3::new(-8.0, -1.0, -20.0), Vec3::new(8.0, -1.0, -20.0), Vec3::new(0.5, -1.0, 6.0)],
+        vec![
+            Vec3::new(-8.0, -1.0, -20.0),
+            Vec3::new(8.0, -1.0, -20.0),
+            Vec3::new(0.5, -1.0, 6.0),
+        ],
         vec![[0, 1, 2]],
         Material::default(),
     );
-    let camera = Camera { eye: Vec3::new(0.4, 0.3, 3.0), near: 1.5, ..Camera::default() };
+    let camera = Camera {
+        eye: Vec3::new(0.4, 0.3, 3.0),
+        near: 1.5,
+        ..Camera::default()
+    };
     let lighting = Lighting {
         ambient: Vec3::splat(0.2),
         lights: vec![Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE)],
         ..Lighting::default()
     };
     for shading in [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong] {
-        let s = Settings { width: 150, height: 101, samples: 2, shading, cull_backfaces: true, ..Settings::default() };
+        let s = Settings {
+            width: 150,
+            height: 101,
+            samples: 2,
+            shading,
+            cull_backfaces: true,
+            ..Settings::default()
+        };
         let render = |threads: usize, tile: Option<(u32, u32)>| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             pool.install(|| {
                 let mut r = Renderer::new();
                 if let Some((w, h)) = tile {
                     r.set_tile_size(w, h);
                 }
-                r.render(&camera, &lighting, &[sphere.mesh(), ground.mesh()], &s).unwrap().clone()
+                r.render(&camera, &lighting, &[sphere.mesh(), ground.mesh()], &s)
+                    .unwrap()
+                    .clone()
             })
         };
         let reference = render(1, None);
         assert!(reference.pixels().iter().filter(|p| p[3] > 0.0).count() > 3000);
-        for (threads, tile) in [(2, None), (2, Some((8, 8))), (1, Some((128, 32))), (2, Some((24, 5)))] {
-            assert!(render(threads, tile) == reference, "{shading:?} threads {threads} tile {tile:?}");
+        for (threads, tile) in [
+            (2, None),
+            (2, Some((8, 8))),
+            (1, Some((128, 32))),
+            (2, Some((24, 5))),
+        ] {
+            assert!(
+                render(threads, tile) == reference,
+                "{shading:?} threads {threads} tile {tile:?}"
+            );
         }
     }
 }

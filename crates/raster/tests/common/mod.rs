@@ -62,7 +62,8 @@ impl Geo {
         for p in polys {
             let c = p.iter().map(|&i| g.positions[i as usize]).sum::<Vec3>() / p.len() as f32;
             let [a, b, d] = [p[0], p[1], p[2]].map(|i| g.positions[i as usize]);
-            g.face_normals.push((b - a).cross(d - a).normalize_or_zero());
+            g.face_normals
+                .push((b - a).cross(d - a).normalize_or_zero());
             g.face_centroids.push(c);
         }
         g
@@ -90,9 +91,15 @@ impl Geo {
             normals: &self.normals,
             colors: self.colors.as_deref(),
             primitives: if self.polygons {
-                Primitives::Polygons { indices: &self.indices, offsets: &self.offsets }
+                Primitives::Polygons {
+                    indices: &self.indices,
+                    offsets: &self.offsets,
+                }
             } else {
-                Primitives::Triangles { triangles: &self.triangles, source_face: &self.source_face }
+                Primitives::Triangles {
+                    triangles: &self.triangles,
+                    source_face: &self.source_face,
+                }
             },
             face_normals: &self.face_normals,
             face_centroids: &self.face_centroids,
@@ -111,7 +118,11 @@ pub fn uv_sphere(segments: u32, material: Material) -> Geo {
         let theta = std::f32::consts::PI * i as f32 / t as f32;
         for j in 0..s {
             let phi = std::f32::consts::TAU * j as f32 / s as f32;
-            pos.push(Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin()));
+            pos.push(Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            ));
         }
     }
     pos.push(Vec3::NEG_Y);
@@ -122,7 +133,12 @@ pub fn uv_sphere(segments: u32, material: Material) -> Geo {
         tris.push([0, ring(1, j), ring(1, j + 1)]);
         tris.push([south, ring(t - 1, j + 1), ring(t - 1, j)]);
         for i in 1..t - 1 {
-            let (a, b, c, d) = (ring(i, j), ring(i, j + 1), ring(i + 1, j), ring(i + 1, j + 1));
+            let (a, b, c, d) = (
+                ring(i, j),
+                ring(i, j + 1),
+                ring(i + 1, j),
+                ring(i + 1, j + 1),
+            );
             tris.push([a, c, b]);
             tris.push([b, c, d]);
         }
@@ -155,7 +171,11 @@ pub fn flat_camera() -> Camera {
 /// `w x h` image.
 pub fn world_at(x: f64, y: f64, w: u32, h: u32) -> Vec3 {
     let aspect = f64::from(w) / f64::from(h);
-    Vec3::new(((2.0 * x / f64::from(w) - 1.0) * aspect) as f32, (1.0 - 2.0 * y / f64::from(h)) as f32, -1.0)
+    Vec3::new(
+        ((2.0 * x / f64::from(w) - 1.0) * aspect) as f32,
+        (1.0 - 2.0 * y / f64::from(h)) as f32,
+        -1.0,
+    )
 }
 
 /// Window position of a world point.
@@ -178,7 +198,10 @@ pub fn eye_ray(camera: &Camera, x: f32, y: f32, w: u32, h: u32) -> (Vec3, Vec3) 
 /// interpolated vertex colour.
 pub fn ambient_only() -> (Lighting, Material) {
     (
-        Lighting { ambient: Vec3::ONE, ..Lighting::default() },
+        Lighting {
+            ambient: Vec3::ONE,
+            ..Lighting::default()
+        },
         Material::new(Vec3::ONE, Vec3::ZERO, Vec3::ZERO, 1.0),
     )
 }
