@@ -63,6 +63,7 @@
 //! assert_eq!(centre[3], 1.0);
 //! ```
 
+mod batch;
 mod camera;
 mod clip;
 mod raster;

@@ -81,6 +81,8 @@ struct Crossing {
 pub(crate) struct TileScratch {
     pub zpq: Vec<Vec4>,
     pub ids: Vec<u32>,
+    /// Pass 2: the colour of each sample.
+    pub color: Vec<Vec3>,
     edges: Vec<PEdge>,
     active: Vec<u32>,
     xings: Vec<Crossing>,
@@ -263,6 +265,7 @@ pub(crate) fn raster_polygon<F: FnMut(&[Vec4; 3]) -> Vec3>(
         edges,
         active,
         xings,
+        ..
     } = s;
     edges.clear();
     let n = verts.len();

@@ -7,6 +7,7 @@ use glam::{Mat4, Vec3, Vec4};
 use illum_lighting::{Lighting, Material};
 use rayon::prelude::*;
 
+use crate::batch::{Batch, FastLights, LANES};
 use crate::clip::{ClipVert, ScreenVert, Viewport};
 use crate::raster::{
     EMPTY, FORWARD, PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon,
@@ -140,6 +141,8 @@ struct Frame<'a, 'm> {
     vert_colors: &'a [Vec3],
     corner_colors: &'a [[Vec3; 3]],
     face_colors: &'a [Vec3],
+    /// The lights in batch form, when every light allows it and no visibility hook is given.
+    fast: Option<&'a FastLights>,
 }
 
 /// Reusable renderer: keeps its buffers across frames (no allocation per frame once warm).
@@ -160,6 +163,7 @@ pub struct Renderer {
     chunks: Vec<Chunk>,
     scratch: Vec<Mutex<TileScratch>>,
     counts: Vec<u32>,
+    fast: FastLights,
 }
 
 impl Renderer {
@@ -266,6 +270,7 @@ impl Renderer {
             eye: camera.eye,
             vis,
         };
+        let fast_ok = vis.is_none() && self.fast.prepare(lighting);
         let mode = settings.shading;
 
         // Layout of the frame-wide buffers.
@@ -297,6 +302,7 @@ impl Renderer {
         // Geometry stage: each vertex transformed once (and lit once for Gouraud).
         self.verts.resize(nv, ScreenVert::CLIP);
         let gouraud = !count && mode == ShadingMode::Gouraud;
+        let fast = fast_ok.then_some(&self.fast);
         self.vert_colors
             .resize(if gouraud { nv } else { 0 }, Vec3::ZERO);
         for (mesh, info) in meshes.iter().zip(&self.info) {
@@ -316,14 +322,25 @@ impl Renderer {
                     .enumerate()
                     .for_each(|(c, out)| {
                         let base = c * VERTEX_CHUNK;
-                        for (i, o) in out.iter_mut().enumerate() {
+                        let mut batch = Batch::default();
+                        let mut lanes = [Vec3::ZERO; LANES];
+                        for i in 0..out.len() {
                             let v = base + i;
                             let col = mesh.colors.map_or(Vec3::ONE, |c| c[v]);
-                            *o = shader.shade(
-                                &tinted(material, col),
-                                mesh.positions[v],
-                                mesh.normals[v],
-                            );
+                            let m = tinted(material, col);
+                            let (p, n) = (mesh.positions[v], mesh.normals[v]);
+                            let Some(fast) = fast else {
+                                out[i] = shader.shade(&m, p, n);
+                                continue;
+                            };
+                            if batch.push(i as u32, &m, p, n) || i + 1 == out.len() {
+                                let len = batch.len;
+                                let slots = batch.slot;
+                                batch.shade(fast, shader.eye, &mut lanes);
+                                for (&k, &c) in slots[..len].iter().zip(&lanes) {
+                                    out[k as usize] = c;
+                                }
+                            }
                         }
                     });
             }
@@ -422,6 +439,7 @@ impl Renderer {
             vert_colors: &self.vert_colors,
             corner_colors: &self.corner_colors,
             face_colors: &self.face_colors,
+            fast: fast_ok.then_some(&self.fast),
         };
         let chunks = &mut self.chunks[..jobs];
         chunks.par_iter_mut().for_each(|ch| setup_chunk(ch, &frame));
@@ -481,7 +499,7 @@ impl Renderer {
                     for tx in 0..grid.ntx {
                         let tile = grid.tile(tx, ty);
                         n += raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, false);
-                        n += resolve_tile(&guard, &frame, &tile, out, width, s, bg, &mut cache);
+                        n += resolve_tile(&mut guard, &frame, &tile, out, width, s, bg, &mut cache);
                     }
                     shaded.fetch_add(n, Ordering::Relaxed);
                 });
@@ -1104,7 +1122,7 @@ struct ShadeCache {
     p: [Vec3; 3],
     n: [Vec3; 3],
     c: [Vec3; 3],
-    material: Option<Material>,
+    material: Material,
     flat: Vec3,
 }
 
@@ -1134,45 +1152,61 @@ impl ShadeCache {
                 self.p = tri.map(|v| mesh.positions[v as usize]);
                 self.n = tri.map(|v| mesh.normals[v as usize]);
                 self.c = tri.map(|v| mesh.colors.map_or(Vec3::ONE, |c| c[v as usize]));
-                self.material = Some(*material_of(mesh, face));
+                self.material = *material_of(mesh, face);
             }
         }
         self.id = id;
         self.valid = true;
     }
 
-    /// Pass 2 for one sample: `b1 = (b1/w) / (1/w)`, `b2` likewise, `b0 = 1 - b1 - b2`, then the
-    /// attributes `A = b0 A0 + b1 A1 + b2 A2` and the shading mode's colour.
+    /// The barycentrics of a sample: `b1 = (b1/w) / (1/w)`, `b2` likewise, `b0 = 1 - b1 - b2`.
     #[inline]
-    fn shade(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> Vec3 {
+    fn weights(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (f32, f32, f32) {
         if !self.valid || self.id != id {
             self.load(f, id);
         }
         let inv_q = 1.0 / a.w;
         let (b1, b2) = (a.y * inv_q, a.z * inv_q);
-        let b0 = 1.0 - b1 - b2;
+        (1.0 - b1 - b2, b1, b2)
+    }
+
+    /// Phong's interpolated point: `p = sum b_i p_i`, `N = normalize(sum b_i N_i)`, and the
+    /// material tinted by `c = sum b_i c_i`.
+    #[inline]
+    fn phong_point(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (Material, Vec3, Vec3) {
+        let (b0, b1, b2) = self.weights(f, id, a);
+        let p = self.p[0] * b0 + self.p[1] * b1 + self.p[2] * b2;
+        let n = (self.n[0] * b0 + self.n[1] * b1 + self.n[2] * b2).normalize_or_zero();
+        let c = self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2;
+        (tinted(&self.material, c), p, n)
+    }
+
+    /// Pass 2 for one sample: the shading mode's colour from the interpolated attributes.
+    #[inline]
+    fn shade(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> Vec3 {
         match f.settings.shading {
-            ShadingMode::Flat => self.flat,
-            ShadingMode::Gouraud => self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2,
+            ShadingMode::Flat => {
+                self.weights(f, id, a);
+                self.flat
+            }
+            ShadingMode::Gouraud => {
+                let (b0, b1, b2) = self.weights(f, id, a);
+                self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2
+            }
             ShadingMode::Phong => {
-                let p = self.p[0] * b0 + self.p[1] * b1 + self.p[2] * b2;
-                let n = (self.n[0] * b0 + self.n[1] * b1 + self.n[2] * b2).normalize_or_zero();
-                let c = self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2;
-                let m = self
-                    .material
-                    .as_ref()
-                    .map_or_else(Material::default, |m| tinted(m, c));
+                let (m, p, n) = self.phong_point(f, id, a);
                 f.shader.shade(&m, p, n)
             }
         }
     }
 }
 
-/// Pass 2 and resolve of one tile into its band of the framebuffer: each pixel is the mean of
-/// its S x S samples (uncovered ones count as the background), alpha the covered fraction.
+/// Pass 2 and resolve of one tile into its band of the framebuffer: each visible sample is
+/// shaded once (Phong in batches of [`LANES`]), then each pixel is the mean of its S x S
+/// samples (uncovered ones count as the background), alpha the covered fraction.
 /// Returns the number of samples shaded.
 fn resolve_tile(
-    s: &TileScratch,
+    s: &mut TileScratch,
     f: &Frame<'_, '_>,
     tile: &Tile,
     out: &mut [[f32; 4]],
@@ -1181,12 +1215,47 @@ fn resolve_tile(
     bg: Vec3,
     cache: &mut ShadeCache,
 ) -> usize {
+    let n = tile.len();
+    s.color.clear();
+    s.color.resize(n, Vec3::ZERO);
+    let mut shaded = 0;
+    let batched = f.fast.filter(|_| f.settings.shading == ShadingMode::Phong);
+    let mut batch = Batch::default();
+    let mut lanes = [Vec3::ZERO; LANES];
+    let eye = f.shader.eye;
+    for k in 0..n {
+        let id = s.ids[k];
+        let zpq = s.zpq[k];
+        match id {
+            EMPTY => {}
+            FORWARD => s.color[k] = Vec3::new(zpq.y, zpq.z, zpq.w),
+            _ => {
+                shaded += 1;
+                let Some(fast) = batched else {
+                    s.color[k] = cache.shade(f, id, zpq);
+                    continue;
+                };
+                let (m, p, nrm) = cache.phong_point(f, id, zpq);
+                if batch.push(k as u32, &m, p, nrm) {
+                    batch.shade(fast, eye, &mut lanes);
+                    for (&slot, &c) in batch.slot.iter().zip(&lanes) {
+                        s.color[slot as usize] = c;
+                    }
+                }
+            }
+        }
+    }
+    if let (Some(fast), len @ 1..) = (batched, batch.len) {
+        batch.shade(fast, eye, &mut lanes);
+        for (&slot, &c) in batch.slot[..len].iter().zip(&lanes) {
+            s.color[slot as usize] = c;
+        }
+    }
     let tw = tile.width();
     let px0 = tile.x0 as usize / ss;
     let px1 = tile.x1 as usize / ss;
     let rows = (tile.y1 - tile.y0) as usize / ss;
     let inv = 1.0 / (ss * ss) as f32;
-    let mut shaded = 0;
     for py in 0..rows {
         for px in px0..px1 {
             let mut sum = Vec3::ZERO;
@@ -1194,17 +1263,10 @@ fn resolve_tile(
             for sy in 0..ss {
                 let base = (py * ss + sy) * tw + (px - px0) * ss;
                 for k in base..base + ss {
-                    let id = s.ids[k];
-                    let zpq = s.zpq[k];
-                    sum += match id {
-                        EMPTY => continue,
-                        FORWARD => Vec3::new(zpq.y, zpq.z, zpq.w),
-                        _ => {
-                            shaded += 1;
-                            cache.shade(f, id, zpq)
-                        }
-                    };
-                    covered += 1;
+                    if s.ids[k] != EMPTY {
+                        sum += s.color[k];
+                        covered += 1;
+                    }
                 }
             }
             let n_bg = (ss * ss) as u32 - covered;
