@@ -389,6 +389,30 @@ fn choose_camera<'c>(
     ))
 }
 
+/// The rasterizer's own limits, tighter than the format's in places: report them before any
+/// loading rather than at the first frame.
+fn check_raster_limits(scene: &Scene) -> Result<(), String> {
+    let i = &scene.image;
+    let extent = u64::from(i.width.max(i.height)) * u64::from(i.samples);
+    if i.width > illum_raster::MAX_SIZE
+        || i.height > illum_raster::MAX_SIZE
+        || i.samples > illum_raster::MAX_SAMPLES
+        || extent > u64::from(illum_raster::MAX_SAMPLE_EXTENT)
+    {
+        return Err(format!(
+            "image {}x{} with {} samples per axis exceeds the rasterizer's limits ({} pixels a side, \
+             {} samples per axis, {} samples a side)",
+            i.width,
+            i.height,
+            i.samples,
+            illum_raster::MAX_SIZE,
+            illum_raster::MAX_SAMPLES,
+            illum_raster::MAX_SAMPLE_EXTENT
+        ));
+    }
+    Ok(())
+}
+
 fn bounds_of(objects: &[Object]) -> Aabb {
     let mut min = Vec3::splat(f32::INFINITY);
     let mut max = Vec3::splat(f32::NEG_INFINITY);
@@ -408,6 +432,7 @@ impl Prepared {
             .image
             .check_limits()
             .map_err(|m| SceneError::input(origin, m))?;
+        check_raster_limits(scene).map_err(|m| SceneError::input(origin, m))?;
 
         let mut cache = HashMap::new();
         let mut objects = Vec::with_capacity(scene.objects.len());

@@ -131,6 +131,19 @@ fn overridden_limits_are_checked_before_rendering() {
         ..Overrides::default()
     });
     assert!(Prepared::new(&s).unwrap_err().to_string().contains("2^28"));
+    // Within the format's limits but beyond the rasterizer's: refused before any loading.
+    s.apply(&Overrides {
+        width: Some(10),
+        height: Some(10),
+        samples: Some(illum_raster::MAX_SAMPLES + 1),
+        ..Overrides::default()
+    });
+    let err = Prepared::new(&s).unwrap_err();
+    assert!(!err.is_io());
+    assert!(
+        err.to_string().contains("exceeds the rasterizer's limits"),
+        "{err}"
+    );
 }
 
 #[test]
