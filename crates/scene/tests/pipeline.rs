@@ -439,6 +439,18 @@ fn model_errors() {
         "{err}"
     );
     assert!(matches!(err, SceneError::Mesh { .. }));
+    // A model with no faces renders the background under the automatic camera.
+    let empty = write(dir.path(), "empty.obj", b"v 0 0 0\n");
+    let mut s = Scene::load(&empty, &ModelOptions::default()).unwrap();
+    s.apply(&Overrides {
+        width: Some(8),
+        height: Some(8),
+        ..Overrides::default()
+    });
+    let p = Prepared::new(&s).unwrap();
+    assert_eq!(p.triangle_count(), 0);
+    let image = p.render(&mut Renderer::new()).unwrap();
+    assert!(image.pixels().iter().all(|px| *px == [0.0; 4]));
     let obj = write(dir.path(), "bad.obj", b"v 0 0 0\nf 1 2 3\n");
     let err = Prepared::new(&Scene::load(&obj, &ModelOptions::default()).unwrap()).unwrap_err();
     assert!(!err.is_io(), "{err}");
