@@ -79,7 +79,11 @@ fn loading(c: &mut Criterion) {
                             .unwrap_or_default();
                         let nrm: Vec<[f32; 3]> =
                             r.read_normals().map(Iterator::collect).unwrap_or_default();
-                        n += pos.len() + idx.len() + nrm.len();
+                        let uv: Vec<[f32; 2]> = r
+                            .read_tex_coords(0)
+                            .map(|t| t.into_f32().collect())
+                            .unwrap_or_default();
+                        n += pos.len() + idx.len() + nrm.len() + uv.len();
                     }
                 }
                 black_box(n)

@@ -46,9 +46,9 @@ fn err(path: &Path, element: impl Into<String>, message: impl Into<String>) -> M
 /// and more triangles than `max_triangles` (checked before reading any vertex).
 pub fn load_gltf(path: &Path, options: &LoadOptions) -> Result<Model, MeshError> {
     let bytes = read_file(path)?;
-    let gltf = parse(path, &bytes)?;
+    let mut gltf = parse(path, &bytes)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let buffers = resolve_buffers(path, &dir, &gltf)?;
+    let buffers = resolve_buffers(path, &dir, &mut gltf)?;
 
     let instances = walk_nodes(path, &gltf)?;
 
@@ -154,8 +154,14 @@ pub fn load_gltf(path: &Path, options: &LoadOptions) -> Result<Model, MeshError>
             };
             let element = format!("mesh {} primitive {}", mesh.index(), prim.index());
             let mut part = read_primitive(path, &element, &buffers, &prim, material)?;
-            part.transform(world);
-            model.mesh.append(&part, 0);
+            if world != Mat4::IDENTITY {
+                part.transform(world);
+            }
+            if model.mesh.vertex_count() == 0 && model.mesh.face_count() == 0 {
+                model.mesh = part;
+            } else {
+                model.mesh.append(&part, 0);
+            }
         }
     }
     if skipped_modes > 0 {
@@ -176,20 +182,86 @@ pub fn load_gltf(path: &Path, options: &LoadOptions) -> Result<Model, MeshError>
 }
 
 /// Parses and validates the document; unsupported required extensions are reported first.
+///
+/// GLB containers are split here rather than by `gltf` so that a truncated file still yields its
+/// JSON and the part of the BIN chunk that is present: the buffer check then names the short
+/// buffer instead of failing on the container length.
 fn parse(path: &Path, bytes: &[u8]) -> Result<gltf::Gltf, MeshError> {
-    let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| gltf_error(path, &e))?;
-    let unsupported: Vec<String> = raw
-        .extensions_required()
-        .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
-        .map(str::to_owned)
-        .collect();
-    if !unsupported.is_empty() {
-        return Err(MeshError::UnsupportedExtensions {
-            path: path.to_path_buf(),
-            extensions: unsupported,
-        });
+    let (json, blob) = if bytes.starts_with(b"glTF") {
+        split_glb(path, bytes)?
+    } else {
+        (bytes, None)
+    };
+    let unsupported = |doc: &gltf::Gltf| -> Result<(), MeshError> {
+        let list: Vec<String> = doc
+            .extensions_required()
+            .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
+            .map(str::to_owned)
+            .collect();
+        if list.is_empty() {
+            Ok(())
+        } else {
+            Err(MeshError::UnsupportedExtensions {
+                path: path.to_path_buf(),
+                extensions: list,
+            })
+        }
+    };
+    // Validation rejects unknown required extensions too; parse again without it only on failure,
+    // so that the common path parses the JSON once.
+    match gltf::Gltf::from_slice(json) {
+        Ok(mut doc) => {
+            unsupported(&doc)?;
+            doc.blob = blob.map(<[u8]>::to_vec);
+            Ok(doc)
+        }
+        Err(e) => {
+            if let Ok(raw) = gltf::Gltf::from_slice_without_validation(json) {
+                unsupported(&raw)?;
+            }
+            Err(gltf_error(path, &e))
+        }
     }
-    gltf::Gltf::from_slice(bytes).map_err(|e| gltf_error(path, &e))
+}
+
+/// The JSON chunk and the (possibly truncated) BIN chunk of a GLB file (glTF 2.0 section 4.4).
+fn split_glb<'b>(path: &Path, bytes: &'b [u8]) -> Result<(&'b [u8], Option<&'b [u8]>), MeshError> {
+    let word = |at: usize| {
+        bytes
+            .get(at..at + 4)
+            .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]) as usize)
+    };
+    let version = word(4).ok_or_else(|| err(path, "glb", "header truncated"))?;
+    if version != 2 {
+        return Err(err(
+            path,
+            "glb",
+            format!("version {version}, only 2 is supported"),
+        ));
+    }
+    let json_len = word(12).ok_or_else(|| err(path, "glb", "no JSON chunk"))?;
+    if bytes.get(16..20) != Some(b"JSON".as_slice()) {
+        return Err(err(path, "glb", "the first chunk is not JSON"));
+    }
+    let json = 20usize
+        .checked_add(json_len)
+        .and_then(|end| bytes.get(20..end))
+        .ok_or_else(|| {
+            err(
+                path,
+                "glb",
+                format!("JSON chunk of {json_len} bytes is truncated"),
+            )
+        })?;
+    let bin_at = 20 + json_len;
+    let bin = match (word(bin_at), bytes.get(bin_at + 4..bin_at + 8)) {
+        (Some(len), Some(b"BIN\0")) => {
+            let start = bin_at + 8;
+            Some(&bytes[start..start.saturating_add(len).min(bytes.len())])
+        }
+        _ => None,
+    };
+    Ok((json, bin))
 }
 
 fn gltf_error(path: &Path, e: &gltf::Error) -> MeshError {
@@ -218,12 +290,18 @@ fn gltf_error(path: &Path, e: &gltf::Error) -> MeshError {
 
 /// The bytes of every buffer: GLB BIN chunk, data URI or external file, each checked against
 /// its `byteLength`.
-fn resolve_buffers(path: &Path, dir: &Path, gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>, MeshError> {
+fn resolve_buffers(
+    path: &Path,
+    dir: &Path,
+    gltf: &mut gltf::Gltf,
+) -> Result<Vec<Vec<u8>>, MeshError> {
     let mut out = Vec::new();
+    // Only one buffer may be the BIN chunk (glTF 2.0 section 4.4.3.3), so it is moved, not copied.
+    let mut blob = gltf.blob.take();
     for b in gltf.buffers() {
         let element = format!("buffer {}", b.index());
         let data = match b.source() {
-            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
+            gltf::buffer::Source::Bin => blob.take().ok_or_else(|| {
                 err(
                     path,
                     &element,
@@ -495,7 +573,8 @@ fn read_primitive(
         let v: Vec<Vec3> = reader
             .read_normals()
             .ok_or_else(|| missing(&a))?
-            .map(|n| Vec3::from(n).normalize_or(Vec3::Y))
+            // glTF requires unit normals; `Mesh::transform` renormalizes when a node moves them.
+            .map(Vec3::from)
             .collect();
         same_len(&a, v.len(), "normals")?;
         mesh.normals = Some(v);
@@ -559,21 +638,18 @@ fn read_primitive(
     } else {
         (0..n as u32).collect()
     };
-    let v = &vertex_list;
     match prim.mode() {
-        Mode::Triangles => {
-            for t in v.chunks_exact(3) {
-                mesh.push_face_with_material(t, material);
-            }
-        }
+        Mode::Triangles => mesh.set_triangles(vertex_list, material),
         // glTF 2.0 section 3.7.2.1: strip triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2}).
         Mode::TriangleStrip => {
+            let v = &vertex_list;
             for i in 0..v.len().saturating_sub(2) {
                 mesh.push_face_with_material(&[v[i], v[i + 1 + i % 2], v[i + 2 - i % 2]], material);
             }
         }
         // Fan triangle i is (v_{i+1}, v_{i+2}, v_0).
         Mode::TriangleFan => {
+            let v = &vertex_list;
             for i in 0..v.len().saturating_sub(2) {
                 mesh.push_face_with_material(&[v[i + 1], v[i + 2], v[0]], material);
             }

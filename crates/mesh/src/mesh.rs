@@ -349,6 +349,17 @@ impl Mesh {
         Ok(m)
     }
 
+    /// Replaces the faces by the triangles `indices[3k..3k + 3]`, all with `material`.
+    ///
+    /// A trailing partial triangle is dropped. Indices are not checked ([`Mesh::validate`] does).
+    pub fn set_triangles(&mut self, mut indices: Vec<u32>, material: u32) {
+        indices.truncate(indices.len() / 3 * 3);
+        let n = indices.len() / 3;
+        self.offsets = (0..=n as u32).map(|k| 3 * k).collect();
+        self.face_materials = vec![material; n];
+        self.indices = indices;
+    }
+
     /// Adds a face with these corners (counter-clockwise seen from outside) and material 0.
     #[inline]
     pub fn push_face(&mut self, corners: &[u32]) {
