@@ -336,7 +336,7 @@ fn a_failed_write_keeps_the_previous_files() {
 #[test]
 fn sigint_during_a_render_exits_130_and_leaves_nothing() {
     // Big enough to take well over the 300 ms we wait before interrupting.
-    let toml = "[image]\nwidth = 4096\nheight = 4096\nsamples = 2\n[[object]]\nmesh = \"sphere\"\nsegments = 1500\n";
+    let toml = "[image]\nwidth = 2048\nheight = 2048\nsamples = 2\n[[object]]\nmesh = \"sphere\"\nsegments = 1500\n";
     let dir = scratch(&[("scene.toml", toml.as_bytes().to_vec())]);
     let root = dir.path();
     let mut child = illum()
