@@ -83,7 +83,8 @@ pub(crate) struct Batch {
 }
 
 impl Batch {
-    /// Adds a point; returns true when the batch is full.
+    /// Adds a point with normal `n` (normalized here, zero if it cannot be); returns true when
+    /// the batch is full.
     #[inline]
     pub fn push(&mut self, slot: u32, m: &Material, p: Vec3, n: Vec3) -> bool {
         let i = self.len;
@@ -112,7 +113,16 @@ impl Batch {
             }
         }
         let [px, py, pz] = self.p;
-        let [nx, ny, nz] = self.n;
+        // N = normalize_or_zero(n), as the scalar path does before calling the model.
+        let [mut nx, mut ny, mut nz] = self.n;
+        for i in 0..LANES {
+            let (x, y, z) = (nx[i], ny[i], nz[i]);
+            let rcp = 1.0 / ((x * x) + (y * y) + (z * z)).sqrt();
+            let ok = rcp.is_finite() && rcp > 0.0;
+            nx[i] = if ok { x * rcp } else { 0.0 };
+            ny[i] = if ok { y * rcp } else { 0.0 };
+            nz[i] = if ok { z * rcp } else { 0.0 };
+        }
         // V = normalize_or_zero(eye - p).
         let (mut vx, mut vy, mut vz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
         for i in 0..LANES {
@@ -126,8 +136,8 @@ impl Batch {
         // I = Ka Ia.
         let mut acc = [[0.0; LANES]; 3];
         for (c, a) in acc.iter_mut().enumerate() {
-            for i in 0..LANES {
-                a[i] = self.ka[c][i] * lights.ambient[c];
+            for (a, ka) in a.iter_mut().zip(&self.ka[c]) {
+                *a = ka * lights.ambient[c];
             }
         }
         let mut lx = [0.0; LANES];
@@ -235,7 +245,8 @@ mod tests {
     }
 
     proptest! {
-        /// Every lane equals the scalar `Lighting::shade` to the last bit.
+        /// Every lane equals the scalar `Lighting::shade` (given the renormalized normal) to the
+        /// last bit.
         #[test]
         fn lanes_equal_scalar_shade(
             pts in prop::collection::vec(((-3.0f32..3.0, -3.0f32..3.0, -3.0f32..3.0), (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0)), 1..=LANES),
@@ -266,7 +277,7 @@ mod tests {
             let mut out = [Vec3::ZERO; LANES];
             batch.shade(&fast, eye, &mut out);
             for (i, (p, n)) in pts.iter().enumerate() {
-                let want = lighting.shade(&m, *p, *n, eye);
+                let want = lighting.shade(&m, *p, n.normalize_or_zero(), eye);
                 let want = if want.is_finite() { want } else { Vec3::ZERO };
                 prop_assert_eq!(out[i].to_array().map(f32::to_bits), want.to_array().map(f32::to_bits), "{} vs {}", out[i], want);
             }

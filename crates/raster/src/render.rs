@@ -330,7 +330,7 @@ impl Renderer {
                             let m = tinted(material, col);
                             let (p, n) = (mesh.positions[v], mesh.normals[v]);
                             let Some(fast) = fast else {
-                                out[i] = shader.shade(&m, p, n);
+                                out[i] = shader.shade(&m, p, n.normalize_or_zero());
                                 continue;
                             };
                             if batch.push(i as u32, &m, p, n) || i + 1 == out.len() {
@@ -372,7 +372,11 @@ impl Renderer {
                             };
                             let v = v as usize;
                             let col = mesh.colors.map_or(Vec3::ONE, |c| c[v]);
-                            o[k] = shader.shade(&tinted(material, col), p, mesh.normals[v]);
+                            o[k] = shader.shade(
+                                &tinted(material, col),
+                                p,
+                                mesh.normals[v].normalize_or_zero(),
+                            );
                         }
                     }
                 });
@@ -923,7 +927,9 @@ fn setup_polygons(
             let a = match mode {
                 ShadingMode::Flat => [Vec4::ZERO; 3],
                 ShadingMode::Gouraud => {
-                    let c = f.shader.shade(&tinted(material, col), p, n);
+                    let c = f
+                        .shader
+                        .shade(&tinted(material, col), p, n.normalize_or_zero());
                     [Vec4::ZERO, Vec4::ZERO, c.extend(0.0)]
                 }
                 ShadingMode::Phong => [
@@ -1174,9 +1180,16 @@ impl ShadeCache {
     /// material tinted by `c = sum b_i c_i`.
     #[inline]
     fn phong_point(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (Material, Vec3, Vec3) {
+        let (m, p, n) = self.phong_point_raw(f, id, a);
+        (m, p, n.normalize_or_zero())
+    }
+
+    /// As [`ShadeCache::phong_point`] with the normal not yet renormalized (the batch does it).
+    #[inline]
+    fn phong_point_raw(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (Material, Vec3, Vec3) {
         let (b0, b1, b2) = self.weights(f, id, a);
         let p = self.p[0] * b0 + self.p[1] * b1 + self.p[2] * b2;
-        let n = (self.n[0] * b0 + self.n[1] * b1 + self.n[2] * b2).normalize_or_zero();
+        let n = self.n[0] * b0 + self.n[1] * b1 + self.n[2] * b2;
         let c = self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2;
         (tinted(&self.material, c), p, n)
     }
@@ -1235,7 +1248,7 @@ fn resolve_tile(
                     s.color[k] = cache.shade(f, id, zpq);
                     continue;
                 };
-                let (m, p, nrm) = cache.phong_point(f, id, zpq);
+                let (m, p, nrm) = cache.phong_point_raw(f, id, zpq);
                 if batch.push(k as u32, &m, p, nrm) {
                     batch.shade(fast, eye, &mut lanes);
                     for (&slot, &c) in batch.slot.iter().zip(&lanes) {
