@@ -424,6 +424,19 @@ fn cases() -> Vec<Case> {
         code: 2,
         names: Names::File("model.gltf"),
     });
+    for (name, flag, value) in [
+        ("--camera on a scene", "--camera", "0"),
+        ("--up on a scene", "--up", "z"),
+    ] {
+        c.push(Case {
+            name,
+            files: scene(GOOD_SCENE),
+            dirs: &[],
+            args: vec!["render", "scene.toml", "-o", "out/image.png", flag, value],
+            code: 2,
+            names: Names::File("scene.toml"),
+        });
+    }
     // --- Outputs: rejected before anything is rendered.
     for (name, out, dirs) in [
         ("output folder missing", "missing/image.png", &[][..]),

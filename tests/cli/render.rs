@@ -258,9 +258,16 @@ fn info_lists_what_the_scene_holds() {
     ] {
         assert!(lower.contains(word), "no {word} in:\n{stdout}");
     }
-    // A cube: 6 quads, 12 triangles, bounds [-1, 1]^3, 2 lights.
-    assert!(stdout.contains("12"), "{stdout}");
-    assert!(stdout.contains('6'), "{stdout}");
+    // A cube: 24 vertices (unshared corners), 6 quads, 12 triangles, bounds [-1, 1]^3, 2 lights.
+    for expected in [
+        "vertices: 24",
+        "polygons: 6",
+        "triangles: 12",
+        "[-1, -1, -1] .. [1, 1, 1]",
+        "lights: 2",
+    ] {
+        assert!(stdout.contains(expected), "no {expected:?} in:\n{stdout}");
+    }
 }
 
 #[test]

@@ -119,9 +119,9 @@ pub struct ModelArgs {
     /// A glTF camera to view a model through, by name or index (default: automatic framing).
     #[arg(long, value_name = "NAME|INDEX")]
     pub camera: Option<String>,
-    /// The model's up axis.
-    #[arg(long, value_enum, default_value_t = UpArg::Y)]
-    pub up: UpArg,
+    /// The model's up axis (default: y).
+    #[arg(long, value_enum)]
+    pub up: Option<UpArg>,
 }
 
 /// `--shading`.
@@ -233,7 +233,7 @@ mod tests {
         assert_eq!(r.tone_map, ToneMapArg::Aces);
         assert!(r.half);
         assert_eq!(r.threads, Some(2));
-        assert_eq!(r.model.up, UpArg::Z);
+        assert_eq!(r.model.up, Some(UpArg::Z));
         assert_eq!(r.model.camera.as_deref(), Some("1"));
     }
 

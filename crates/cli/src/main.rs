@@ -170,8 +170,18 @@ fn bench(a: &BenchArgs) -> Result<(), CliError> {
 
 /// Loads a scene or model, applies the flags and checks the frame's size.
 fn load(path: &Path, model: &ModelArgs, frame: &FrameArgs) -> Result<Scene, CliError> {
+    let is_scene = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    if is_scene && (model.camera.is_some() || model.up.is_some()) {
+        // Silently ignoring them would leave the user wondering why the view did not change.
+        return Err(CliError::Usage(format!(
+            "{}: --camera and --up apply to model files (.obj, .gltf, .glb); a scene's [camera] sets its view",
+            path.display()
+        )));
+    }
     let options = ModelOptions {
-        up: match model.up {
+        up: match model.up.unwrap_or_default() {
             UpArg::Y => UpAxis::Y,
             UpArg::Z => UpAxis::Z,
         },
