@@ -34,6 +34,8 @@ struct MeshInfo {
     face_base: usize,
     /// Base into the per-corner Gouraud colours, for meshes with several materials.
     corner_base: Option<usize>,
+    /// The material of every face, when they share one (saves two lookups per sample).
+    uniform: Option<u32>,
 }
 
 /// A clipped polygon ready for the tiles.
@@ -289,6 +291,7 @@ impl Renderer {
                 prim_base: np as u32,
                 face_base: nf,
                 corner_base: corner,
+                uniform,
             });
             if corner.is_some() {
                 nc += n;
@@ -1129,6 +1132,8 @@ struct ShadeCache {
     n: [Vec3; 3],
     c: [Vec3; 3],
     material: Material,
+    /// Whether the mesh has vertex colours (without them the material is used as it is).
+    tinted: bool,
     flat: Vec3,
 }
 
@@ -1145,9 +1150,10 @@ impl ShadeCache {
             unreachable!("deferred samples come from triangles");
         };
         let tri = triangles[t];
-        let face = source_face[t] as usize;
         match f.settings.shading {
-            ShadingMode::Flat => self.flat = f.face_colors[info.face_base + face],
+            ShadingMode::Flat => {
+                self.flat = f.face_colors[info.face_base + source_face[t] as usize];
+            }
             ShadingMode::Gouraud => {
                 self.c = match info.corner_base {
                     Some(base) => f.corner_colors[base + t],
@@ -1157,8 +1163,14 @@ impl ShadeCache {
             ShadingMode::Phong => {
                 self.p = tri.map(|v| mesh.positions[v as usize]);
                 self.n = tri.map(|v| mesh.normals[v as usize]);
-                self.c = tri.map(|v| mesh.colors.map_or(Vec3::ONE, |c| c[v as usize]));
-                self.material = *material_of(mesh, face);
+                self.tinted = mesh.colors.is_some();
+                if let Some(colors) = mesh.colors {
+                    self.c = tri.map(|v| colors[v as usize]);
+                }
+                self.material = match info.uniform {
+                    Some(m) => mesh.materials[m as usize],
+                    None => *material_of(mesh, source_face[t] as usize),
+                };
             }
         }
         self.id = id;
@@ -1190,6 +1202,9 @@ impl ShadeCache {
         let (b0, b1, b2) = self.weights(f, id, a);
         let p = self.p[0] * b0 + self.p[1] * b1 + self.p[2] * b2;
         let n = self.n[0] * b0 + self.n[1] * b1 + self.n[2] * b2;
+        if !self.tinted {
+            return (self.material, p, n);
+        }
         let c = self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2;
         (tinted(&self.material, c), p, n)
     }
