@@ -9,6 +9,9 @@
 //! - [`shapes`]: sphere, cube, plane, torus, grid and the Utah teapot with exact tessellations;
 //! - [`load`]: OBJ/MTL (feature `obj`) and glTF 2.0 (feature `gltf`) into a [`Model`].
 //!
+//! Both loader features are on by default; `default-features = false` leaves only glam, rayon
+//! and thiserror. Conventions: right-handed, Y up, faces counter-clockwise seen from outside.
+//!
 //! ```
 //! use illum_mesh::shapes;
 //! let sphere = shapes::sphere(32).unwrap().with_smooth_normals();

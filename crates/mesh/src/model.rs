@@ -244,6 +244,7 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<Model, MeshError> {
 }
 
 /// Reads a whole file, naming it in the error.
+#[cfg(any(feature = "obj", feature = "gltf"))]
 pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, MeshError> {
     std::fs::read(path).map_err(|source| MeshError::Io {
         path: path.to_path_buf(),
