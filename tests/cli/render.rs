@@ -103,6 +103,13 @@ fn flags_override_the_scene() {
     assert!(stdout.contains("20x10"), "{stdout}");
     let exr = illum_image::read_exr(&root.join("out/b.exr")).unwrap();
     assert_eq!((exr.width(), exr.height()), (20, 10));
+    // --half: every value is an f16 (converting to f16 and back changes nothing).
+    assert!(
+        exr.pixels()
+            .iter()
+            .flatten()
+            .all(|&v| half::f16::from_f32(v).to_f32().to_bits() == v.to_bits())
+    );
     // Flat shading and 2x2 samples: alpha takes quarter steps at the outline.
     assert!(
         exr.pixels()
@@ -140,6 +147,13 @@ fn thread_counts_give_identical_images() {
     let one = illum_image::read_exr(&root.join("out/one.exr")).unwrap();
     let two = illum_image::read_exr(&root.join("out/two.exr")).unwrap();
     assert_eq!(bits(&one), bits(&two));
+    // Without --half the EXR keeps full f32 values (some are not representable in f16).
+    assert!(
+        one.pixels()
+            .iter()
+            .flatten()
+            .any(|&v| half::f16::from_f32(v).to_f32().to_bits() != v.to_bits())
+    );
 }
 
 #[test]

@@ -111,6 +111,12 @@ pub struct FrameArgs {
     /// Attribute interpolation across a triangle: linear in screen space or perspective-correct.
     #[arg(long, value_enum)]
     pub interpolation: Option<InterpolationArg>,
+    /// How the image is made: the scanline rasterizer with the local model, or the path tracer.
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
+    /// Path tracing: paths per sub-sample (each pixel traces samples^2 x spp paths).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(illum_scene::MAX_SPP)))]
+    pub spp: Option<u32>,
 }
 
 /// Flags for models loaded in place of a scene.
@@ -151,6 +157,15 @@ pub enum InterpolationArg {
     Screen,
     /// attribute/w and 1/w interpolated.
     Perspective,
+}
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Scanline rasterizer, z-buffer, the local illumination model.
+    Raster,
+    /// Path tracer: direct light with shadows plus indirect bounces.
+    Path,
 }
 
 /// `--tone-map`.
@@ -262,6 +277,10 @@ mod tests {
             ],
             &["illum", "render", "s.toml", "-o", "a.png", "--threads", "0"],
             &["illum", "bench", "s.toml", "--frames", "0"],
+            &["illum", "render", "s.toml", "-o", "a.png", "--spp", "0"],
+            &[
+                "illum", "render", "s.toml", "-o", "a.png", "--method", "ray",
+            ],
         ] {
             let err = Cli::try_parse_from(args).unwrap_err();
             assert_eq!(err.exit_code(), 2, "{args:?}");

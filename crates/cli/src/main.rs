@@ -23,13 +23,13 @@ use clap::Parser;
 use illum_image::{Display, ExrPrecision, OutputOptions, ToneMap};
 use illum_raster::Renderer;
 use illum_scene::{
-    ImageSpec, Interpolation, ModelOptions, Overrides, Prepared, Scene, ShadingMode, SpecularModel,
-    UpAxis,
+    ImageSpec, Interpolation, ModelOptions, Overrides, Prepared, RenderMethod, Scene, ShadingMode,
+    SpecularModel, UpAxis,
 };
 
 use crate::args::{
-    BenchArgs, Cli, Command, FrameArgs, InfoArgs, InterpolationArg, ModelArgs, RenderArgs,
-    ShadingArg, SpecularArg, ToneMapArg, UpArg,
+    BenchArgs, Cli, Command, FrameArgs, InfoArgs, InterpolationArg, MethodArg, ModelArgs,
+    RenderArgs, ShadingArg, SpecularArg, ToneMapArg, UpArg,
 };
 use crate::error::{CliError, one_line};
 use crate::progress::Progress;
@@ -231,6 +231,11 @@ fn overrides(frame: &FrameArgs) -> Overrides {
             InterpolationArg::Screen => Interpolation::Screen,
             InterpolationArg::Perspective => Interpolation::Perspective,
         }),
+        method: frame.method.map(|m| match m {
+            MethodArg::Raster => RenderMethod::Raster,
+            MethodArg::Path => RenderMethod::Path,
+        }),
+        spp: frame.spp,
     }
 }
 
