@@ -17,6 +17,9 @@ pub const FALLBACK_NORMAL: Vec3 = Vec3::Y;
 /// `offsets` (face count + 1 entries, `offsets[0] = 0`) says where each face starts, so face `i` is
 /// `indices[offsets[i]..offsets[i + 1]]`. Faces are counter-clockwise seen from outside.
 ///
+/// Building never checks; [`Mesh::validate`] does, and the loaders call it. The geometric methods
+/// (normals, triangulation, welding) assume a valid mesh and panic on an index out of range.
+///
 /// ```
 /// use glam::Vec3;
 /// use illum_mesh::Mesh;
@@ -753,10 +756,9 @@ impl Mesh {
         let fnorm = self.face_normals();
         // Per-face corner terms, parallel to `indices`.
         let mut terms = vec![Vec3::ZERO; self.indices.len()];
-        for (fi, w) in self.offsets.windows(2).enumerate() {
+        for w in self.offsets.windows(2) {
             let (s, e) = (w[0] as usize, w[1] as usize);
             let k = e - s;
-            let _ = fi;
             for c in 0..k {
                 let a = self.positions[self.indices[s + (c + k - 1) % k] as usize];
                 let v = self.positions[self.indices[s + c] as usize];

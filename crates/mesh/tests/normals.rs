@@ -300,6 +300,19 @@ fn weld_crease_face_normals_append() {
     for (p, n) in sm.positions.iter().zip(sm.normals.as_ref().unwrap()) {
         assert!(close(*n, p.normalize(), 1e-6));
     }
+    // A crease wider than any dihedral angle of a sphere changes nothing.
+    let sph = shapes::sphere(16).unwrap();
+    let smooth = sph.smooth_normals();
+    let creased = sph.clone().with_crease_normals(60.0);
+    assert_eq!(creased.vertex_count(), sph.vertex_count());
+    for (p, n) in creased
+        .positions
+        .iter()
+        .zip(creased.normals.as_ref().unwrap())
+    {
+        let v = sph.positions.iter().position(|q| q == p).unwrap();
+        assert!(close(*n, smooth[v], 1e-6));
+    }
     // Face normals: one vertex per corner.
     let fl = shapes::sphere(8).unwrap().with_face_normals();
     assert_eq!(fl.vertex_count(), fl.indices().len());

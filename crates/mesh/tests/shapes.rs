@@ -267,3 +267,33 @@ fn teapot_is_welded_closed_enough_and_outward() {
     assert!(n[top].dot(Vec3::Y) > 0.99, "{}", n[top]);
     assert!(n[bottom].dot(Vec3::NEG_Y) > 0.99, "{}", n[bottom]);
 }
+
+#[test]
+fn teapot_transform_is_the_documented_one() {
+    // Patch 0 corner (u, v) = (0, 0) is control point 1, (1.4, 0, 2.4) in Newell's Z-up data:
+    // ((x - 0.2625), (z - 1.575), -y) / 3.2625.
+    let m = shapes::teapot(4).unwrap();
+    let e = Vec3::new(
+        ((1.4 - 0.2625) / 3.2625) as f32,
+        ((2.4 - 1.575) / 3.2625) as f32,
+        0.0,
+    );
+    assert!(
+        m.positions.iter().any(|&p| close(p, e, 1e-6)),
+        "{e} missing"
+    );
+    // The bottom pole, control point 270 = (0, 0, 0), and the lid pole 204 = (0, 0, 3.15).
+    let bottom = Vec3::new((-0.2625 / 3.2625) as f32, (-1.575 / 3.2625) as f32, 0.0);
+    let lid = Vec3::new((-0.2625 / 3.2625) as f32, (1.575 / 3.2625) as f32, 0.0);
+    assert_eq!(
+        m.positions
+            .iter()
+            .filter(|&&p| close(p, bottom, 1e-6))
+            .count(),
+        1
+    );
+    assert_eq!(
+        m.positions.iter().filter(|&&p| close(p, lid, 1e-6)).count(),
+        1
+    );
+}
