@@ -8,13 +8,14 @@ use glam::Vec3;
 use illum_lighting::{Attenuation, Material, SpecularModel};
 use illum_mesh::Transform;
 use illum_raster::{Interpolation, ShadingMode};
+use illum_trace::Normalization;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde_spanned::Spanned;
 
 use crate::spec::{
     Builtin, CameraSpec, DEFAULT_AMBIENT, ImageSpec, LightSpec, MeshSource, NormalsMode,
-    ObjectSpec, PolygonMode, ShadingSpec,
+    ObjectSpec, PolygonMode, RenderMethod, RenderSpec, ShadingSpec,
 };
 use crate::{Place, Scene, SceneError};
 
@@ -75,6 +76,7 @@ struct RawScene {
     image: Option<RawImage>,
     camera: Option<RawCamera>,
     shading: Option<RawShading>,
+    render: Option<RawRender>,
     ambient: Option<RawAmbient>,
     light: Vec<Spanned<RawLight>>,
     object: Vec<Spanned<RawObject>>,
@@ -108,6 +110,17 @@ struct RawShading {
     interpolation: S<String>,
     cull_backfaces: Option<bool>,
     polygons: S<String>,
+    shadows: Option<bool>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+struct RawRender {
+    method: S<String>,
+    spp: S<u32>,
+    bounces: S<u32>,
+    seed: S<u64>,
+    normalization: S<String>,
 }
 
 #[derive(Deserialize, Default)]
@@ -286,6 +299,7 @@ pub(crate) fn parse(text: &str, origin: &Path) -> Result<Scene, SceneError> {
     let image = image(&ctx, &raw.image.unwrap_or_default())?;
     let camera = camera(&ctx, &raw.camera.unwrap_or_default())?;
     let shading = shading(&ctx, &raw.shading.unwrap_or_default())?;
+    let render = render(&ctx, &raw.render.unwrap_or_default())?;
     let ambient = ctx.triple(
         raw.ambient.unwrap_or_default().intensity.as_ref(),
         DEFAULT_AMBIENT,
@@ -313,6 +327,7 @@ pub(crate) fn parse(text: &str, origin: &Path) -> Result<Scene, SceneError> {
         image,
         camera: Some(camera),
         shading,
+        render,
         ambient,
         lights,
         objects,
@@ -439,7 +454,44 @@ fn shading(ctx: &Ctx<'_>, raw: &RawShading) -> Result<ShadingSpec, SceneError> {
                 ("scanline", PolygonMode::Scanline),
             ],
         )?,
+        shadows: raw.shadows.unwrap_or(d.shadows),
     })
+}
+
+fn render(ctx: &Ctx<'_>, raw: &RawRender) -> Result<RenderSpec, SceneError> {
+    let d = RenderSpec::default();
+    let spec = RenderSpec {
+        method: ctx.word(
+            raw.method.as_ref(),
+            d.method,
+            "render method",
+            &[
+                ("raster", RenderMethod::Raster),
+                ("path", RenderMethod::Path),
+            ],
+        )?,
+        spp: raw.spp.as_ref().map_or(d.spp, |v| *v.get_ref()),
+        bounces: raw.bounces.as_ref().map_or(d.bounces, |v| *v.get_ref()),
+        seed: raw.seed.as_ref().map_or(d.seed, |v| *v.get_ref()),
+        normalization: ctx.word(
+            raw.normalization.as_ref(),
+            d.normalization,
+            "normalization",
+            &[
+                ("physical", Normalization::Physical),
+                ("lecture", Normalization::Lecture),
+            ],
+        )?,
+    };
+    if let Err(message) = spec.check_limits() {
+        let at = if spec.spp == 0 || spec.spp > crate::spec::MAX_SPP {
+            raw.spp.as_ref()
+        } else {
+            raw.bounces.as_ref()
+        };
+        return ctx.err(at.map_or(0, |v| v.span().start), message);
+    }
+    Ok(spec)
 }
 
 #[derive(Clone, Copy)]

@@ -34,11 +34,13 @@ use glam::Vec3;
 pub use error::{Place, SceneError};
 pub use illum_lighting::SpecularModel;
 pub use illum_raster::{Interpolation, ShadingMode};
+pub use illum_trace::Normalization;
 pub use model::{MODEL_AMBIENT, RIG};
 pub use prepare::{CameraInfo, LightInfo, MaterialInfo, Prepared, SceneInfo};
 pub use spec::{
-    Builtin, CameraSpec, DEFAULT_AMBIENT, ImageSpec, LightSpec, MAX_SAMPLES_PER_FRAME, MAX_SIDE,
-    MeshSource, NormalsMode, ObjectSpec, PolygonMode, ShadingSpec, UpAxis, default_material,
+    Builtin, CameraSpec, DEFAULT_AMBIENT, ImageSpec, LightSpec, MAX_BOUNCES, MAX_SAMPLES_PER_FRAME,
+    MAX_SIDE, MAX_SPP, MeshSource, NormalsMode, ObjectSpec, PolygonMode, RenderMethod, RenderSpec,
+    ShadingSpec, UpAxis, default_material,
 };
 
 /// A parsed, validated scene with its defaults filled in.
@@ -50,6 +52,8 @@ pub struct Scene {
     pub camera: Option<CameraSpec>,
     /// `[shading]`.
     pub shading: ShadingSpec,
+    /// `[render]`.
+    pub render: RenderSpec,
     /// `[ambient] intensity`: `Ia`.
     pub ambient: Vec3,
     /// `[[light]]`; a TOML scene without any holds the default point light. Empty in a model
@@ -87,6 +91,10 @@ pub struct Overrides {
     pub specular: Option<SpecularModel>,
     /// `--interpolation`.
     pub interpolation: Option<Interpolation>,
+    /// `--method`.
+    pub method: Option<RenderMethod>,
+    /// `--spp` (path mode's paths per sub-sample).
+    pub spp: Option<u32>,
 }
 
 impl Scene {
@@ -149,6 +157,7 @@ impl Scene {
             image: ImageSpec::default(),
             camera: None,
             shading: ShadingSpec::default(),
+            render: RenderSpec::default(),
             ambient: MODEL_AMBIENT,
             lights: Vec::new(),
             objects: vec![object],
@@ -177,6 +186,12 @@ impl Scene {
         }
         if let Some(i) = o.interpolation {
             self.shading.interpolation = i;
+        }
+        if let Some(m) = o.method {
+            self.render.method = m;
+        }
+        if let Some(s) = o.spp {
+            self.render.spp = s;
         }
     }
 }

@@ -7,15 +7,18 @@ use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Vec3};
 use illum_image::Image;
+use illum_lighting::Incidence;
 use illum_lighting::{Light, Lighting, Material};
 use illum_mesh::{Aabb, LoadOptions, Mesh, Model, ModelMaterial, shapes};
-use illum_raster::{Camera, DrawMesh, Primitives, Renderer, Settings};
+use illum_raster::{Camera, DrawMesh, Primitives, Renderer, Settings, Visibility};
+use illum_trace::{Normalization, PathCamera, PathScene, PathSettings, ShadowTester, TriangleBvh};
 
 use crate::model::{
     file_camera, file_light, frame_bounds, gltf_material, mtl_material, rig_lights,
 };
 use crate::spec::{
-    Builtin, LightSpec, MeshSource, NormalsMode, ObjectSpec, PolygonMode, default_material,
+    Builtin, LightSpec, MeshSource, NormalsMode, ObjectSpec, PolygonMode, RenderMethod, RenderSpec,
+    default_material,
 };
 use crate::{Scene, SceneError};
 
@@ -178,6 +181,9 @@ pub struct Prepared {
     camera: Camera,
     lighting: Lighting,
     settings: Settings,
+    render: RenderSpec,
+    shadows: bool,
+    tracer: Tracer,
     origin: PathBuf,
     info: SceneInfo,
 }
@@ -245,6 +251,7 @@ fn prepare_object(
     spec: &ObjectSpec,
     cache: &mut HashMap<PathBuf, Model>,
     infos: &mut Vec<MaterialInfo>,
+    need_triangles: bool,
 ) -> Result<(Object, Option<Model>), SceneError> {
     let mesh_err = |source| SceneError::Mesh {
         prefix: object_prefix(scene, index, spec),
@@ -328,7 +335,8 @@ fn prepare_object(
     };
 
     let scanline = scene.shading.polygons == PolygonMode::Scanline;
-    let (triangles, source_face) = if scanline {
+    // Scanline polygons are drawn whole; their triangles are kept only for the BVH.
+    let (triangles, source_face) = if scanline && !need_triangles {
         (Vec::new(), Vec::new())
     } else {
         let t = mesh.triangulate();
@@ -413,6 +421,104 @@ fn check_raster_limits(scene: &Scene) -> Result<(), String> {
     Ok(())
 }
 
+/// The ray-traced part of a prepared scene.
+enum Tracer {
+    /// Neither shadows nor path tracing were asked for.
+    None,
+    /// The rasterizer's shadow rays.
+    Shadows(TriangleBvh),
+    /// The path tracer (its BVH also serves shadow rays).
+    Path(Box<PathScene>, PathCamera),
+}
+
+/// The rasterizer's visibility hook over shadow rays.
+///
+/// The rasterizer passes the shading normal (interpolated in Phong mode, the vertex normal in
+/// Gouraud, the face normal in flat). A light behind it contributes nothing (the model clamps
+/// `N.L` to 0), so no ray is cast; otherwise `N.L > 0` and the shadow ray starts `epsilon`
+/// along the shading normal, on the side that faces the light. Where a smooth-shaded facet
+/// itself faces away from the light (`Ng.L < 0 < N.L`, the band of at most one facet along the
+/// terminator) the facet or its neighbours occlude the ray: the geometry really is in shadow
+/// there, as it is for the path tracer (the shadow-terminator problem, Hanika 2021). The light
+/// lost there is at most `Kd Il sin(facet angle)`.
+struct Shadows<'a>(ShadowTester<'a>);
+
+impl Visibility for Shadows<'_> {
+    #[inline]
+    fn visible(&self, p: Vec3, n: Vec3, light: usize, incidence: &Incidence) -> bool {
+        n.dot(incidence.l) <= 0.0 || self.0.visible(p, n, light, incidence)
+    }
+}
+
+/// Concatenates every object's world-space triangles and builds the BVH, and for path tracing
+/// the path scene and its camera.
+fn build_tracer(
+    objects: &[Object],
+    lighting: &Lighting,
+    camera: &Camera,
+    settings: &Settings,
+    path: bool,
+) -> Result<Tracer, illum_trace::TraceError> {
+    let vertices: usize = objects.iter().map(|o| o.positions.len()).sum();
+    let count: usize = objects.iter().map(|o| o.triangles.len()).sum();
+    let mut positions = Vec::with_capacity(vertices);
+    let mut triangles = Vec::with_capacity(count);
+    for o in objects {
+        let base = positions.len() as u32;
+        positions.extend_from_slice(&o.positions);
+        triangles.extend(o.triangles.iter().map(|t| t.map(|i| i + base)));
+    }
+    let bvh = TriangleBvh::new(&positions, &triangles)?;
+    if !path {
+        return Ok(Tracer::Shadows(bvh));
+    }
+    let mut normals = Vec::with_capacity(vertices);
+    let mut triangle_materials = Vec::with_capacity(count);
+    let mut materials = Vec::new();
+    for o in objects {
+        let base = materials.len() as u32;
+        materials.extend_from_slice(&o.materials);
+        let first = normals.len();
+        normals.extend_from_slice(&o.normals);
+        // A vertex whose normal is zero (degenerate corners) takes the face normal of a triangle
+        // that uses it: the path tracer wants a direction everywhere.
+        let own = &mut normals[first..];
+        for t in &o.triangles {
+            let [a, b, c] = t.map(|i| o.positions[i as usize]);
+            let face = (b - a).cross(c - a).normalize_or_zero();
+            for &i in t {
+                if own[i as usize] == Vec3::ZERO {
+                    own[i as usize] = face;
+                }
+            }
+        }
+        for n in own.iter_mut().filter(|n| **n == Vec3::ZERO) {
+            *n = Vec3::Z;
+        }
+        triangle_materials.extend(
+            o.source_face
+                .iter()
+                .map(|&f| base + o.face_materials[f as usize]),
+        );
+    }
+    let scene = PathScene::with_bvh(
+        bvh,
+        triangles,
+        normals,
+        triangle_materials,
+        materials,
+        lighting.clone(),
+    )?;
+    let aspect = settings.width as f32 / settings.height as f32;
+    let camera = PathCamera::new(
+        camera.eye,
+        camera.view_projection(aspect),
+        settings.width,
+        settings.height,
+    )?;
+    Ok(Tracer::Path(Box::new(scene), camera))
+}
+
 fn bounds_of(objects: &[Object]) -> Aabb {
     let mut min = Vec3::splat(f32::INFINITY);
     let mut max = Vec3::splat(f32::NEG_INFINITY);
@@ -434,13 +540,21 @@ impl Prepared {
             .map_err(|m| SceneError::input(origin, m))?;
         check_raster_limits(scene).map_err(|m| SceneError::input(origin, m))?;
 
+        scene
+            .render
+            .check_limits()
+            .map_err(|m| SceneError::input(origin, m))?;
+        let path = scene.render.method == RenderMethod::Path;
+        let needs_bvh = path || scene.shading.shadows;
+
         let mut cache = HashMap::new();
         let mut objects = Vec::with_capacity(scene.objects.len());
         let mut materials = Vec::new();
         // Model files with their object's matrix, for their cameras and lights.
         let mut models: Vec<(Model, Mat4)> = Vec::new();
         for (i, spec) in scene.objects.iter().enumerate() {
-            let (object, model) = prepare_object(scene, i, spec, &mut cache, &mut materials)?;
+            let (object, model) =
+                prepare_object(scene, i, spec, &mut cache, &mut materials, needs_bvh)?;
             objects.push(object);
             if let Some(model) = model {
                 models.push((model, spec.transform.matrix()));
@@ -540,28 +654,135 @@ impl Prepared {
             camera,
             camera_source,
         };
+        let tracer = if needs_bvh {
+            build_tracer(&objects, &lighting, &camera, &settings, path)
+                .map_err(|e| SceneError::input(origin, e.to_string()))?
+        } else {
+            Tracer::None
+        };
         Ok(Self {
             objects,
             camera,
             lighting,
             settings,
+            render: scene.render,
+            shadows: scene.shading.shadows,
+            tracer,
             origin: origin.clone(),
             info,
         })
     }
 
-    /// Renders one frame: linear RGB with alpha = coverage. Reuses `renderer`'s buffers; the only
-    /// allocations are the list of draw calls and the returned image.
+    /// Renders one frame: linear RGB with alpha = coverage, by the scene's `[render] method`.
+    ///
+    /// Raster: reuses `renderer`'s buffers (the only allocations are the list of draw calls and
+    /// the returned image) and, with `[shading] shadows`, asks the BVH built by
+    /// [`Prepared::new`] which lights each shaded point sees. Path: [`Prepared::render_path`].
     pub fn render(&self, renderer: &mut Renderer) -> Result<Image, SceneError> {
+        self.render_with_progress(renderer, &|_, _| {})
+    }
+
+    /// As [`Prepared::render`], calling `progress(done, total)` as the frame advances: after each
+    /// image row in path mode (from several threads), once at the end of a rasterized frame.
+    pub fn render_with_progress(
+        &self,
+        renderer: &mut Renderer,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<Image, SceneError> {
+        if let Tracer::Path(scene, camera) = &self.tracer
+            && self.render.method == RenderMethod::Path
+        {
+            return self.trace(scene, camera, progress);
+        }
         let meshes: Vec<DrawMesh<'_>> = self.objects.iter().map(Object::draw).collect();
-        let frame = renderer
-            .render(&self.camera, &self.lighting, &meshes, &self.settings)
-            .map_err(|source| SceneError::Raster {
-                file: self.origin.clone(),
-                source,
-            })?;
+        let bvh = match &self.tracer {
+            Tracer::Shadows(bvh) => Some(bvh),
+            Tracer::Path(scene, _) => Some(scene.bvh()),
+            Tracer::None => None,
+        };
+        let frame = match bvh.filter(|_| self.shadows) {
+            Some(bvh) => renderer.render_with_visibility(
+                &self.camera,
+                &self.lighting,
+                &meshes,
+                &self.settings,
+                &Shadows(ShadowTester::new(bvh)),
+            ),
+            None => renderer.render(&self.camera, &self.lighting, &meshes, &self.settings),
+        }
+        .map_err(|source| SceneError::Raster {
+            file: self.origin.clone(),
+            source,
+        })?;
+        progress(1, 1);
         Image::from_pixels(frame.width(), frame.height(), frame.pixels().to_vec())
             .map_err(|e| SceneError::input(&self.origin, e.to_string()))
+    }
+
+    /// The path-traced frame, whatever the scene's method (the BVH and the path scene are built
+    /// by [`Prepared::new`] only when the method is path; `None` otherwise).
+    ///
+    /// Each pixel averages the rasterizer's `S x S` sub-sample positions, `spp` paths each; a
+    /// sub-sample whose camera ray escapes counts as the background, as in the rasterizer, so
+    /// the two agree pixel by pixel wherever they agree on coverage (an escaped *secondary* ray
+    /// sees the environment radiance `Ia` in the physical normalization).
+    #[must_use]
+    pub fn render_path(&self, progress: &(dyn Fn(usize, usize) + Sync)) -> Option<Image> {
+        match &self.tracer {
+            Tracer::Path(scene, camera) => self.trace(scene, camera, progress).ok(),
+            _ => None,
+        }
+    }
+
+    fn trace(
+        &self,
+        scene: &PathScene,
+        camera: &PathCamera,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<Image, SceneError> {
+        let r = &self.render;
+        let settings = PathSettings {
+            samples_per_axis: self.settings.samples,
+            spp: r.spp,
+            max_bounces: r.bounces,
+            seed: r.seed,
+            normalization: r.normalization,
+            // The lecture's reading keeps its local ambient term Ka Ia (black environment); the
+            // physical one makes Ia the environment's radiance.
+            local_ambient: r.normalization == Normalization::Lecture,
+            shadows: true,
+            ..PathSettings::default()
+        };
+        let mut pixels = illum_trace::render_path(scene, camera, &settings, progress);
+        let bg = self.settings.background;
+        if bg != Vec3::ZERO {
+            for p in &mut pixels {
+                // render_path leaves escaped camera rays black (RGB premultiplied by coverage).
+                let rest = 1.0 - p[3];
+                p[0] += rest * bg.x;
+                p[1] += rest * bg.y;
+                p[2] += rest * bg.z;
+            }
+        }
+        Image::from_pixels(self.settings.width, self.settings.height, pixels)
+            .map_err(|e| SceneError::input(&self.origin, e.to_string()))
+    }
+
+    /// The scene's `[render]` settings.
+    #[must_use]
+    pub fn render_spec(&self) -> &RenderSpec {
+        &self.render
+    }
+
+    /// The BVH over every world-space triangle, built when shadows or path tracing were asked
+    /// for.
+    #[must_use]
+    pub fn bvh(&self) -> Option<&TriangleBvh> {
+        match &self.tracer {
+            Tracer::Shadows(bvh) => Some(bvh),
+            Tracer::Path(scene, _) => Some(scene.bvh()),
+            Tracer::None => None,
+        }
     }
 
     /// Triangles drawn per frame (after triangulation; polygons of n corners count n - 2).

@@ -6,6 +6,7 @@ use glam::Vec3;
 use illum_lighting::{Attenuation, Light, Material, SpecularModel};
 use illum_mesh::Transform;
 use illum_raster::{Camera, Interpolation, ShadingMode};
+use illum_trace::Normalization;
 
 use crate::Place;
 
@@ -136,6 +137,9 @@ pub struct ShadingSpec {
     pub cull_backfaces: bool,
     /// triangulate or scanline (default triangulate).
     pub polygons: PolygonMode,
+    /// Exact hard shadows in the rasterizer: each light counts only where a shadow ray from the
+    /// shaded point reaches it (default false). The path tracer always casts shadow rays.
+    pub shadows: bool,
 }
 
 impl Default for ShadingSpec {
@@ -146,7 +150,82 @@ impl Default for ShadingSpec {
             interpolation: Interpolation::Perspective,
             cull_backfaces: true,
             polygons: PolygonMode::Triangulate,
+            shadows: false,
         }
+    }
+}
+
+/// `[render] method`: how the image is made.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RenderMethod {
+    /// The scanline rasterizer and the local model (default).
+    #[default]
+    Raster,
+    /// The path tracer of illum-trace: direct light with shadows plus indirect bounces.
+    Path,
+}
+
+impl RenderMethod {
+    /// The name used in scene files and on the command line.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Raster => "raster",
+            Self::Path => "path",
+        }
+    }
+}
+
+/// The largest `spp` accepted (paths per sub-sample).
+pub const MAX_SPP: u32 = 1 << 16;
+/// The largest `bounces` accepted.
+pub const MAX_BOUNCES: u32 = 64;
+
+/// `[render]`: the rendering method and the path tracer's settings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderSpec {
+    /// raster or path (default raster).
+    pub method: RenderMethod,
+    /// Paths per sub-sample in path mode, in `1..=MAX_SPP` (default 16); each pixel traces
+    /// `samples^2 * spp` paths.
+    pub spp: u32,
+    /// Indirect bounces after the first hit, in `0..=MAX_BOUNCES` (default 4; 0 is direct light
+    /// only).
+    pub bounces: u32,
+    /// The seed of every pixel's random streams (default 0).
+    pub seed: u64,
+    /// How the material becomes a BRDF and what `Ia` means (default physical).
+    pub normalization: Normalization,
+}
+
+impl Default for RenderSpec {
+    fn default() -> Self {
+        Self {
+            method: RenderMethod::Raster,
+            spp: 16,
+            bounces: 4,
+            seed: 0,
+            normalization: Normalization::Physical,
+        }
+    }
+}
+
+impl RenderSpec {
+    /// Checks the limits: `spp` in `1..=MAX_SPP`, `bounces <= MAX_BOUNCES`.
+    pub fn check_limits(&self) -> Result<(), String> {
+        if self.spp == 0 || self.spp > MAX_SPP {
+            return Err(format!(
+                "spp {} is outside 1..={MAX_SPP} paths per sub-sample",
+                self.spp
+            ));
+        }
+        if self.bounces > MAX_BOUNCES {
+            return Err(format!(
+                "bounces {} exceeds the limit of {MAX_BOUNCES}",
+                self.bounces
+            ));
+        }
+        Ok(())
     }
 }
 

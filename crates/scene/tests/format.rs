@@ -68,7 +68,8 @@ fn empty_file_is_a_lit_sphere_with_every_default() {
             specular: SpecularModel::Phong,
             interpolation: Interpolation::Perspective,
             cull_backfaces: true,
-            polygons: PolygonMode::Triangulate
+            polygons: PolygonMode::Triangulate,
+            shadows: false,
         }
     );
     assert_eq!(s.ambient, Vec3::splat(0.3));
@@ -203,7 +204,8 @@ material = { kd = 0.9 }
             specular: SpecularModel::Blinn,
             interpolation: Interpolation::Screen,
             cull_backfaces: false,
-            polygons: PolygonMode::Scanline
+            polygons: PolygonMode::Scanline,
+            shadows: false,
         }
     );
     assert_eq!(s.ambient, Vec3::splat(0.25));
