@@ -1,7 +1,7 @@
 //! The frame: geometry stage, setup and binning, tiles, deferred shading and resolve.
 
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 
 use glam::{Mat4, Vec3, Vec4};
 use illum_lighting::{Lighting, Material};
@@ -145,6 +145,10 @@ struct Frame<'a, 'm> {
     face_colors: &'a [Vec3],
     /// The lights in batch form, when every light allows it and no visibility hook is given.
     fast: Option<&'a FastLights>,
+    /// Gouraud: per vertex, set by the setup stage if a drawn triangle uses it.
+    used: Option<&'a [AtomicU8]>,
+    /// Flat: per face, set by the setup stage if a drawn primitive belongs to it.
+    face_used: Option<&'a [AtomicU8]>,
 }
 
 /// Reusable renderer: keeps its buffers across frames (no allocation per frame once warm).
@@ -166,6 +170,8 @@ pub struct Renderer {
     scratch: Vec<Mutex<TileScratch>>,
     counts: Vec<u32>,
     fast: FastLights,
+    used: Vec<AtomicU8>,
+    face_used: Vec<AtomicU8>,
 }
 
 impl Renderer {
@@ -308,6 +314,14 @@ impl Renderer {
         let fast = fast_ok.then_some(&self.fast);
         self.vert_colors
             .resize(if gouraud { nv } else { 0 }, Vec3::ZERO);
+        if gouraud {
+            self.used.resize_with(nv, || AtomicU8::new(0));
+            self.used.par_chunks(VERTEX_CHUNK).for_each(|c| {
+                for u in c {
+                    u.store(0, Ordering::Relaxed);
+                }
+            });
+        }
         for (mesh, info) in meshes.iter().zip(&self.info) {
             let out = &mut self.verts[info.vert_base..info.vert_base + mesh.positions.len()];
             out.par_chunks_mut(VERTEX_CHUNK)
@@ -317,36 +331,6 @@ impl Renderer {
                         *o = view.screen(Viewport::transform(&vp, p));
                     }
                 });
-            if gouraud && let Some(m) = uniform_material(mesh) {
-                let material = &mesh.materials[m as usize];
-                let out =
-                    &mut self.vert_colors[info.vert_base..info.vert_base + mesh.positions.len()];
-                out.par_chunks_mut(VERTEX_CHUNK)
-                    .enumerate()
-                    .for_each(|(c, out)| {
-                        let base = c * VERTEX_CHUNK;
-                        let mut batch = Batch::default();
-                        let mut lanes = [Vec3::ZERO; LANES];
-                        for i in 0..out.len() {
-                            let v = base + i;
-                            let col = mesh.colors.map_or(Vec3::ONE, |c| c[v]);
-                            let m = tinted(material, col);
-                            let (p, n) = (mesh.positions[v], mesh.normals[v]);
-                            let Some(fast) = fast else {
-                                out[i] = shader.shade(&m, p, n.normalize_or_zero());
-                                continue;
-                            };
-                            if batch.push(i as u32, &m, p, n) || i + 1 == out.len() {
-                                let len = batch.len;
-                                let slots = batch.slot;
-                                batch.shade(fast, shader.eye, &mut lanes);
-                                for (&k, &c) in slots[..len].iter().zip(&lanes) {
-                                    out[k as usize] = c;
-                                }
-                            }
-                        }
-                    });
-            }
         }
         // Gouraud with several materials: light each triangle corner with its own material.
         self.corner_colors.resize(nc, [Vec3::ZERO; 3]);
@@ -384,32 +368,14 @@ impl Renderer {
                     }
                 });
         }
-        // Flat: one colour per source polygon, at its centroid with its face normal.
-        self.face_colors.resize(
-            if !count && mode == ShadingMode::Flat {
-                nf
-            } else {
-                0
-            },
-            Vec3::ZERO,
-        );
-        if !count && mode == ShadingMode::Flat {
-            for (mesh, info) in meshes.iter().zip(&self.info) {
-                let nfm = mesh.face_normals.len();
-                face_tints(mesh, &mut self.face_accum);
-                let accum = &self.face_accum;
-                let out = &mut self.face_colors[info.face_base..info.face_base + nfm];
-                out.par_iter_mut().enumerate().for_each(|(f, o)| {
-                    let tint = accum.get(f).map_or(Vec3::ONE, |&(s, n)| {
-                        if n == 0 { Vec3::ONE } else { s / n as f32 }
-                    });
-                    *o = shader.shade(
-                        &tinted(material_of(mesh, f), tint),
-                        mesh.face_centroids[f],
-                        mesh.face_normals[f],
-                    );
-                });
-            }
+        let flat = !count && mode == ShadingMode::Flat;
+        if flat {
+            self.face_used.resize_with(nf, || AtomicU8::new(0));
+            self.face_used.par_chunks(VERTEX_CHUNK).for_each(|c| {
+                for u in c {
+                    u.store(0, Ordering::Relaxed);
+                }
+            });
         }
 
         // Setup and binning, in chunks of primitives.
@@ -447,6 +413,8 @@ impl Renderer {
             corner_colors: &self.corner_colors,
             face_colors: &self.face_colors,
             fast: fast_ok.then_some(&self.fast),
+            used: gouraud.then_some(&self.used[..]),
+            face_used: flat.then_some(&self.face_used[..]),
         };
         let chunks = &mut self.chunks[..jobs];
         chunks.par_iter_mut().for_each(|ch| setup_chunk(ch, &frame));
@@ -457,6 +425,99 @@ impl Renderer {
             }
             drawn += ch.drawn;
         }
+
+        // Flat: one colour per drawn source polygon, at its centroid with its face normal.
+        self.face_colors.resize(
+            if !count && mode == ShadingMode::Flat {
+                nf
+            } else {
+                0
+            },
+            Vec3::ZERO,
+        );
+        if !count && mode == ShadingMode::Flat {
+            for (mesh, info) in meshes.iter().zip(&self.info) {
+                let nfm = mesh.face_normals.len();
+                face_tints(mesh, &mut self.face_accum);
+                let accum = &self.face_accum;
+                let out = &mut self.face_colors[info.face_base..info.face_base + nfm];
+                let used = &self.face_used[info.face_base..info.face_base + nfm];
+                out.par_iter_mut().enumerate().for_each(|(f, o)| {
+                    if used[f].load(Ordering::Relaxed) == 0 {
+                        return;
+                    }
+                    let tint = accum.get(f).map_or(Vec3::ONE, |&(s, n)| {
+                        if n == 0 { Vec3::ONE } else { s / n as f32 }
+                    });
+                    *o = shader.shade(
+                        &tinted(material_of(mesh, f), tint),
+                        mesh.face_centroids[f],
+                        mesh.face_normals[f],
+                    );
+                });
+            }
+        }
+
+        // Gouraud: each vertex of a drawn triangle lit once, with the mesh's one material.
+        if gouraud {
+            let used = &self.used;
+            for (mesh, info) in meshes.iter().zip(&self.info) {
+                if let Some(m) = uniform_material(mesh) {
+                    let material = &mesh.materials[m as usize];
+                    let out = &mut self.vert_colors
+                        [info.vert_base..info.vert_base + mesh.positions.len()];
+                    out.par_chunks_mut(VERTEX_CHUNK)
+                        .enumerate()
+                        .for_each(|(c, out)| {
+                            let base = c * VERTEX_CHUNK;
+                            let mut batch = Batch::default();
+                            let mut lanes = [Vec3::ZERO; LANES];
+                            for i in 0..out.len() {
+                                let v = base + i;
+                                if used[info.vert_base + v].load(Ordering::Relaxed) == 0 {
+                                    continue;
+                                }
+                                let col = mesh.colors.map_or(Vec3::ONE, |c| c[v]);
+                                let m = tinted(material, col);
+                                let (p, n) = (mesh.positions[v], mesh.normals[v]);
+                                let Some(fast) = fast else {
+                                    out[i] = shader.shade(&m, p, n.normalize_or_zero());
+                                    continue;
+                                };
+                                if batch.push(i as u32, &m, p, n) {
+                                    batch.shade(fast, shader.eye, &mut lanes);
+                                    for (&k, &c) in batch.slot.iter().zip(&lanes) {
+                                        out[k as usize] = c;
+                                    }
+                                }
+                            }
+                            if let (Some(fast), len @ 1..) = (fast, batch.len) {
+                                let slots = batch.slot;
+                                batch.shade(fast, shader.eye, &mut lanes);
+                                for (&k, &c) in slots[..len].iter().zip(&lanes) {
+                                    out[k as usize] = c;
+                                }
+                            }
+                        });
+                }
+            }
+        }
+        let frame = Frame {
+            meshes,
+            info: &self.info,
+            settings,
+            vp,
+            view,
+            grid,
+            shader,
+            verts: &self.verts,
+            vert_colors: &self.vert_colors,
+            corner_colors: &self.corner_colors,
+            face_colors: &self.face_colors,
+            fast: fast_ok.then_some(&self.fast),
+            used: None,
+            face_used: None,
+        };
         let chunks = &self.chunks[..jobs];
 
         // Tiles: bands of tile rows in parallel, tiles of a band in order.
@@ -774,6 +835,8 @@ fn setup_triangles(
         let [a, b, c] = tri.map(|i| verts[i as usize]);
         if a.needs_clip() || b.needs_clip() || c.needs_clip() {
             if clip_triangle(ch, f, mesh, tri, id) {
+                mark_used(f, info.vert_base, tri);
+                mark_face(f, info.face_base + source_face[t] as usize);
                 ch.drawn += 1;
             }
             continue;
@@ -793,9 +856,29 @@ fn setup_triangles(
             continue;
         };
         bin(ch, &grid, bounds, id);
+        mark_used(f, info.vert_base, tri);
+        mark_face(f, info.face_base + source_face[t] as usize);
         ch.drawn += 1;
     }
     Ok(())
+}
+
+/// Gouraud: the vertices of a drawn triangle need their colours.
+#[inline]
+fn mark_used(f: &Frame<'_, '_>, base: usize, tri: [u32; 3]) {
+    if let Some(used) = f.used {
+        for v in tri {
+            used[base + v as usize].store(1, Ordering::Relaxed);
+        }
+    }
+}
+
+/// Flat: a drawn primitive's face needs its colour.
+#[inline]
+fn mark_face(f: &Frame<'_, '_>, face: usize) {
+    if let Some(used) = f.face_used {
+        used[face].store(1, Ordering::Relaxed);
+    }
 }
 
 /// The slow path of a triangle with a vertex outside near/far or the guard band: clip in
@@ -1002,6 +1085,7 @@ fn setup_polygons(
             face: i as u32,
         });
         bin(ch, &f.grid, bounds, entry);
+        mark_face(f, info.face_base + i);
         ch.drawn += 1;
     }
     Ok(())
