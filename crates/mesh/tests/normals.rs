@@ -394,3 +394,33 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #[test]
+    fn triangulation_covers_star_polygons(radii in prop::collection::vec(0.2f32..1.0, 3..24), tilt in -1.5f32..1.5) {
+        // A star-shaped polygon around the origin in a tilted plane: counter-clockwise, often concave.
+        let n = radii.len();
+        let rot = Quat::from_rotation_x(tilt);
+        let pts: Vec<Vec3> = radii.iter().enumerate().map(|(k, &r)| {
+            let a = std::f32::consts::TAU * k as f32 / n as f32;
+            rot * Vec3::new(r * a.cos(), r * a.sin(), 0.0)
+        }).collect();
+        let shoelace: f32 = (0..n).map(|k| {
+            let (a, b) = (radii[k], radii[(k + 1) % n]);
+            0.5 * a * b * (std::f32::consts::TAU / n as f32).sin()
+        }).sum();
+        let mut m = Mesh::new(pts);
+        m.push_face(&(0..n as u32).collect::<Vec<_>>());
+        let t = m.triangulate();
+        prop_assert_eq!(t.triangles.len(), n - 2);
+        let normal = rot * Vec3::Z;
+        let mut area = 0.0;
+        for tri in &t.triangles {
+            let p = |i: u32| m.positions[i as usize];
+            let c = (p(tri[1]) - p(tri[0])).cross(p(tri[2]) - p(tri[0]));
+            prop_assert!(c.dot(normal) >= -1e-5, "clockwise triangle {:?}", tri);
+            area += 0.5 * c.dot(normal);
+        }
+        prop_assert!((area - shoelace).abs() < 1e-4 * shoelace.max(1.0), "area {} vs {}", area, shoelace);
+    }
+}
