@@ -648,3 +648,56 @@ fn gouraud_with_several_materials() {
     assert!((f.pixel(40, 20)[0] - 0.2).abs() < 1e-6);
     assert!((f.pixel(80, 20)[0] - 0.8).abs() < 1e-6);
 }
+
+/// Flat on whole polygons: one colour per polygon, the model at its centroid.
+#[test]
+fn flat_polygons_one_colour_each() {
+    let pos = vec![
+        Vec3::new(-1.5, -0.8, -2.0),
+        Vec3::new(0.0, -0.8, -2.6),
+        Vec3::new(1.5, -0.8, -1.9),
+        Vec3::new(-1.5, 0.8, -2.0),
+        Vec3::new(0.0, 0.8, -2.6),
+        Vec3::new(1.5, 0.8, -1.9),
+    ];
+    let geo = Geo::polygons(
+        pos,
+        &[vec![0, 1, 4, 3], vec![1, 2, 5, 4]],
+        Material::grey(0.1, 0.7, 0.3, 5.0),
+    );
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.3),
+        lights: vec![Light::point(Vec3::new(-0.5, 1.0, 1.0), Vec3::ONE)],
+        ..Lighting::default()
+    };
+    let camera = flat_camera();
+    let want: Vec<Vec3> = (0..2)
+        .map(|f| {
+            lighting.shade(
+                &geo.materials[0],
+                geo.face_centroids[f],
+                geo.face_normals[f],
+                camera.eye,
+            )
+        })
+        .collect();
+    assert!((want[0] - want[1]).length() > 0.01);
+    let mut r = Renderer::new();
+    let frame = r
+        .render(
+            &camera,
+            &lighting,
+            &[geo.mesh()],
+            &settings(ShadingMode::Flat),
+        )
+        .unwrap();
+    let mut seen = [0; 2];
+    for p in frame.pixels().iter().filter(|p| p[3] == 1.0) {
+        let c = rgb(*p);
+        let f = usize::from((c - want[0]).length() > (c - want[1]).length());
+        assert!((c - want[f]).abs().max_element() < 1e-6, "{c} vs {want:?}");
+        seen[f] += 1;
+    }
+    assert!(seen[0] > 300 && seen[1] > 300, "{seen:?}");
+    assert_eq!(r.stats().triangles_drawn, 2);
+}
