@@ -6,6 +6,8 @@
 //! cargo xtask bench [--frames N]   time scenes/bench/*.toml with `illum bench`, 1 and 2 threads
 //! ```
 
+mod figures;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use std::time::Instant;
@@ -36,6 +38,11 @@ fn main() -> ExitCode {
                 .map_err(|_| format!("--frames {n:?}: expected a positive number"))
                 .and_then(bench),
             _ => Err(USAGE.to_owned()),
+        },
+        Some("figures") => match &args[1..] {
+            [] => figures::run(false, &workspace_root()),
+            [flag] if flag == "--check" => figures::run(true, &workspace_root()),
+            _ => Err("usage: cargo xtask figures [--check]".to_owned()),
         },
         Some("-h" | "--help") | None => {
             println!("{USAGE}");
