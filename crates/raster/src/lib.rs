@@ -16,9 +16,12 @@
 //!    the scanline algorithm: for each sample row the exact integer span `[Q, R)` from the
 //!    edges, then one vector add per sample for depth and the interpolation weights.
 //!    Each sample keeps the nearest triangle and its perspective barycentrics (deferred).
-//! 4. **Shading and resolve**: each visible sample is shaded once (Phong), or its Gouraud
-//!    vertex colours or flat face colour are interpolated / looked up; samples are averaged
-//!    per pixel, uncovered samples counting as the background; alpha is the coverage.
+//! 4. **Lighting of what is drawn**: Gouraud lights each vertex of a drawn triangle once, flat
+//!    each drawn source polygon once (at its centroid with its face normal).
+//! 5. **Shading and resolve**: each visible sample is shaded once (Phong: eight at a time,
+//!    bit-identical to [`illum_lighting::Lighting::shade`]), or its Gouraud vertex colours are
+//!    interpolated, or its flat face colour looked up; samples are averaged per pixel,
+//!    uncovered samples counting as the background; alpha is the coverage.
 //!
 //! Whole polygons ([`Primitives::Polygons`]) take the lecture's path instead: an active edge
 //! table, the even-odd rule, attributes interpolated along the edges to `Q` and `R` and then
