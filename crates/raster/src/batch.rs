@@ -205,8 +205,17 @@ impl Batch {
                     } else {
                         base[i].powf(self.e[i])
                     };
-                    if let (Some(p), FastLight::Point { k, .. }) = (att_p, light) {
-                        att[i] = 1.0 / (dist[i].powf(p) + k);
+                }
+            }
+            if let (Some(p), FastLight::Point { k, .. }) = (att_p, light) {
+                if p == 0.0 {
+                    // d^0 = 1 for every d (libm's powf too), so att = 1 / (1 + K) exactly.
+                    att = [1.0 / (1.0 + k); LANES];
+                } else {
+                    for i in 0..LANES {
+                        if live[i] {
+                            att[i] = 1.0 / (dist[i].powf(p) + k);
+                        }
                     }
                 }
             }
