@@ -67,15 +67,17 @@ fn frame(scene: &Scene) -> Image {
     let start = Instant::now();
     let prepared = Prepared::new(scene).expect("the figure's scene is valid");
     let prepare = start.elapsed();
+    let start = Instant::now();
     let image = prepared
         .render(&mut Renderer::new())
         .expect("the figure's scene renders");
+    let render = start.elapsed();
     eprintln!(
         "{:>6} shadows {:5}: prepare {:.1} ms, render {:.1} ms",
         scene.render.method.name(),
         scene.shading.shadows,
         prepare.as_secs_f64() * 1e3,
-        (start.elapsed() - prepare).as_secs_f64() * 1e3
+        render.as_secs_f64() * 1e3
     );
     image
 }
