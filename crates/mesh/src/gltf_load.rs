@@ -343,7 +343,7 @@ fn decode_data_uri(rest: &str) -> Result<(Vec<u8>, Option<String>), String> {
         .filter(|m| !m.is_empty())
         .map(str::to_owned);
     if head.ends_with(";base64") {
-        Ok((crate::base64::decode(payload)?, mime))
+        Ok((decode_base64(payload)?, mime))
     } else {
         Ok((percent_decode(payload).into_bytes(), mime))
     }
@@ -351,26 +351,31 @@ fn decode_data_uri(rest: &str) -> Result<(Vec<u8>, Option<String>), String> {
 
 /// `%XX` escapes of a URI reference decoded (invalid escapes are kept as written).
 fn percent_decode(s: &str) -> String {
-    let b = s.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'%'
-            && i + 2 < b.len()
-            && let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2]))
-        {
-            out.push(h * 16 + l);
-            i += 3;
-            continue;
-        }
-        out.push(b[i]);
-        i += 1;
-    }
-    String::from_utf8_lossy(&out).into_owned()
+    percent_encoding::percent_decode_str(s)
+        .decode_utf8_lossy()
+        .into_owned()
 }
 
-fn hex(c: u8) -> Option<u8> {
-    (c as char).to_digit(16).map(|d| d as u8)
+/// Standard-alphabet base64 that accepts data URIs with or without their `=` padding.
+const DATA_URI_BASE64: base64::engine::GeneralPurpose = base64::engine::GeneralPurpose::new(
+    &base64::alphabet::STANDARD,
+    base64::engine::GeneralPurposeConfig::new()
+        .with_decode_padding_mode(base64::engine::DecodePaddingMode::Indifferent),
+);
+
+/// Decodes a base64 payload, skipping the ASCII whitespace some exporters wrap it with.
+fn decode_base64(payload: &str) -> Result<Vec<u8>, String> {
+    use base64::Engine as _;
+    let result = if payload.bytes().any(|c| c.is_ascii_whitespace()) {
+        let compact: String = payload
+            .chars()
+            .filter(|c| !c.is_ascii_whitespace())
+            .collect();
+        DATA_URI_BASE64.decode(compact)
+    } else {
+        DATA_URI_BASE64.decode(payload)
+    };
+    result.map_err(|e| format!("invalid base64: {e}"))
 }
 
 struct Instance<'a> {

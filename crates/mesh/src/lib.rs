@@ -19,8 +19,6 @@
 //! assert!((n[0] - glam::Vec3::Y).length() < 1e-6);
 //! ```
 
-#[cfg(feature = "gltf")]
-mod base64;
 mod error;
 mod mesh;
 mod model;
