@@ -4,6 +4,7 @@
 //! cargo xtask render [SCENE...]    render scenes/*.toml (or the named ones) into target/renders/
 //! cargo xtask golden [--bless]     check (or remake) the golden images in tests/golden/
 //! cargo xtask bench [--frames N]   time scenes/bench/*.toml with `illum bench`, 1 and 2 threads
+//! cargo xtask figures [--check]    render (or check) the lecture's figures in docs/images/
 //! ```
 
 mod figures;
@@ -20,7 +21,8 @@ use illum_tests::{
     scene_paths, workspace_root,
 };
 
-const USAGE: &str = "usage: cargo xtask render [SCENE...] | cargo xtask golden [--bless] | cargo xtask bench [--frames N]";
+const USAGE: &str = "usage: cargo xtask render [SCENE...] | cargo xtask golden [--bless] | \
+cargo xtask bench [--frames N] | cargo xtask figures [--check]";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
