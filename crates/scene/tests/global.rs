@@ -6,7 +6,7 @@ use std::path::Path;
 use glam::Vec3;
 use illum_image::Image;
 use illum_raster::Renderer;
-use illum_scene::{Normalization, Overrides, Prepared, RenderMethod, Scene};
+use illum_scene::{LightSpec, Normalization, Overrides, Prepared, RenderMethod, Scene};
 use illum_trace::{PathCamera, Ray};
 
 fn scene(text: &str) -> Scene {
@@ -315,7 +315,44 @@ fn path_with_no_bounces_in_lecture_normalization_equals_raster_phong_with_shadow
         ..Overrides::default()
     });
     assert_eq!(s.render.normalization, Normalization::Lecture);
-    let prepared = Prepared::new(&s).unwrap();
+    assert_agree(&raster, &s);
+}
+
+#[test]
+fn physical_normalization_with_lights_times_pi_equals_the_rasterized_diffuse_term() {
+    // Physical: f cos = Kd cos / pi, so a light of intensity pi Il gives Kd Il cos, the raster's
+    // diffuse term; with bounces = 0 the environment is never seen, so the raster is rendered
+    // with Ka = 0 and both with Ks = 0.
+    let text = UNSHADOWED
+        .replace("NORMALS", "face")
+        .replace(
+            "normalization = \"lecture\"",
+            "normalization = \"physical\"",
+        )
+        .replace("ks = 0.2", "ks = 0.0")
+        .replace("ks = 0.5", "ks = 0.0")
+        .replace("ka = 0.5", "ka = 0.0")
+        .replace("ka = [0.4, 0.3, 0.2]", "ka = 0.0");
+    let raster = render(&scene(&text));
+    let mut s = scene(&text);
+    s.render.method = RenderMethod::Path;
+    s.render.spp = 1;
+    for light in &mut s.lights {
+        match light {
+            LightSpec::Point { intensity, .. } | LightSpec::Directional { intensity, .. } => {
+                *intensity *= std::f32::consts::PI;
+            }
+            LightSpec::Spot { .. } => unreachable!(),
+        }
+    }
+    assert_agree(&raster, &s);
+}
+
+/// The path-traced render of `s` agrees with `raster` at every pixel both cover wholly, within
+/// 2e-3, except at pixel centres within 2e-3 (barycentric) of a facet edge; uncovered pixels
+/// are the background in both.
+fn assert_agree(raster: &Image, s: &Scene) {
+    let prepared = Prepared::new(s).unwrap();
     let rays = pixel_rays(&prepared);
     let path = prepared.render(&mut Renderer::new()).unwrap();
     let (mut both, mut on_edges) = (0, 0);
