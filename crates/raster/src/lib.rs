@@ -71,12 +71,14 @@ mod camera;
 mod clip;
 mod raster;
 mod render;
+mod texture;
 
 use glam::Vec3;
 use illum_lighting::{Incidence, Material};
 
 pub use camera::Camera;
 pub use render::Renderer;
+pub use texture::{MAX_TEXTURE_SIZE, Texture, TextureError, WrapMode};
 
 /// How a polygon's colour varies across it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -1,0 +1,541 @@
+//! Textures: a mip chain of sRGB-encoded RGBA8 levels, wrap modes, bilinear and trilinear
+//! sampling with the level chosen from the screen-space footprint.
+//!
+//! Texels are stored as 8-bit sRGB (alpha linear), four bytes each, and decoded to linear through
+//! a 256-entry table when sampled: a 4096 x 4096 texture and its chain take 85 MB instead of the
+//! 340 MB of `f32` RGBA, and models such as Sponza carry dozens of textures. Filtering (mip
+//! construction and interpolation) happens on linear values.
+
+use std::sync::LazyLock;
+
+use glam::{Vec2, Vec4};
+
+/// How texture coordinates outside `[0, 1]` are mapped back (glTF sampler `wrapS`/`wrapT`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum WrapMode {
+    /// Tile: texel `i` is `i mod size`.
+    #[default]
+    Repeat,
+    /// Clamp to the edge texel.
+    ClampToEdge,
+    /// Tile, mirroring every other copy: period `2 size`, the second half reversed.
+    MirroredRepeat,
+}
+
+impl WrapMode {
+    /// The texel index that integer coordinate `i` maps to in a level `size` texels wide.
+    #[inline]
+    #[must_use]
+    pub fn apply(self, i: i64, size: u32) -> u32 {
+        let n = i64::from(size);
+        let j = match self {
+            Self::Repeat => i.rem_euclid(n),
+            Self::ClampToEdge => i.clamp(0, n - 1),
+            Self::MirroredRepeat => {
+                let m = i.rem_euclid(2 * n);
+                if m >= n { 2 * n - 1 - m } else { m }
+            }
+        };
+        j as u32
+    }
+}
+
+/// What is wrong with a texture's input.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum TextureError {
+    /// A side is zero or larger than [`MAX_TEXTURE_SIZE`].
+    #[error("texture size {width} x {height}: each side must be 1 ..= {MAX_TEXTURE_SIZE}")]
+    Size {
+        /// Width in texels.
+        width: u32,
+        /// Height in texels.
+        height: u32,
+    },
+    /// The texel slice does not hold `width * height` texels.
+    #[error("texture of {width} x {height} needs {expected} texels, got {found}")]
+    Length {
+        /// Width in texels.
+        width: u32,
+        /// Height in texels.
+        height: u32,
+        /// `width * height`.
+        expected: usize,
+        /// Texels given.
+        found: usize,
+    },
+}
+
+/// Largest accepted texture side.
+pub const MAX_TEXTURE_SIZE: u32 = 32768;
+
+/// sRGB byte to linear: `c / 12.92` below `0.04045`, `((c + 0.055) / 1.055)^2.4` above (IEC 61966-2-1).
+static SRGB_TO_LINEAR: LazyLock<[f32; 256]> = LazyLock::new(|| {
+    std::array::from_fn(|v| {
+        let c = v as f32 / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    })
+});
+
+/// Linear to the nearest sRGB byte (the inverse of [`SRGB_TO_LINEAR`], clamped to `[0, 1]`).
+fn linear_to_srgb8(l: f32) -> u8 {
+    let l = if l.is_finite() {
+        l.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let c = if l <= 0.003_130_8 {
+        12.92 * l
+    } else {
+        1.055 * l.powf(1.0 / 2.4) - 0.055
+    };
+    (c * 255.0).round() as u8
+}
+
+fn unorm8(a: f32) -> u8 {
+    let a = if a.is_finite() {
+        a.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a * 255.0).round() as u8
+}
+
+/// One level of the chain: sRGB RGB bytes and linear alpha, row 0 first.
+#[derive(Clone, Debug, PartialEq)]
+struct Level {
+    width: u32,
+    height: u32,
+    texels: Vec<[u8; 4]>,
+}
+
+/// A texture with its mip chain, built once; sampling never allocates.
+///
+/// Texture coordinates follow glTF: `(0, 0)` is the top-left corner of the first row of texels,
+/// `(1, 1)` the bottom-right corner of the last; texel `(i, j)` has its centre at
+/// `((i + 0.5) / width, (j + 0.5) / height)`.
+///
+/// ```
+/// use glam::{Vec2, Vec4};
+/// use illum_raster::{Texture, WrapMode};
+///
+/// // 2 x 1: a black texel and a white one.
+/// let t = Texture::from_srgb8(2, 1, &[[0, 0, 0, 255], [255, 255, 255, 255]], WrapMode::Repeat, WrapMode::Repeat)?;
+/// assert_eq!(t.sample_level(Vec2::new(0.75, 0.5), 0), Vec4::ONE); // the white texel's centre
+/// assert!((t.sample_level(Vec2::new(0.5, 0.5), 0).x - 0.5).abs() < 1e-6); // halfway, linear
+/// # Ok::<(), illum_raster::TextureError>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    levels: Vec<Level>,
+    wrap_s: WrapMode,
+    wrap_t: WrapMode,
+}
+
+impl Texture {
+    /// A texture from 8-bit sRGB RGBA texels (alpha linear), row 0 first, with its mip chain.
+    pub fn from_srgb8(
+        width: u32,
+        height: u32,
+        texels: &[[u8; 4]],
+        wrap_s: WrapMode,
+        wrap_t: WrapMode,
+    ) -> Result<Self, TextureError> {
+        check(width, height, texels.len())?;
+        Ok(Self::with_chain(
+            Level {
+                width,
+                height,
+                texels: texels.to_vec(),
+            },
+            wrap_s,
+            wrap_t,
+        ))
+    }
+
+    /// A texture from linear RGBA texels (encoded to 8-bit sRGB, values clamped to `[0, 1]`).
+    pub fn from_linear(
+        width: u32,
+        height: u32,
+        texels: &[[f32; 4]],
+        wrap_s: WrapMode,
+        wrap_t: WrapMode,
+    ) -> Result<Self, TextureError> {
+        check(width, height, texels.len())?;
+        let texels = texels
+            .iter()
+            .map(|t| {
+                [
+                    linear_to_srgb8(t[0]),
+                    linear_to_srgb8(t[1]),
+                    linear_to_srgb8(t[2]),
+                    unorm8(t[3]),
+                ]
+            })
+            .collect();
+        Ok(Self::with_chain(
+            Level {
+                width,
+                height,
+                texels,
+            },
+            wrap_s,
+            wrap_t,
+        ))
+    }
+
+    /// The chain down to 1 x 1: level `k + 1` is `max(1, floor(size_k / 2))` a side, each texel
+    /// the mean of the (up to) 2 x 2 texels it covers in level `k` (box filter, on linear values).
+    /// An odd side's last row or column is folded into its neighbour's texel (a 3-wide box there).
+    fn with_chain(base: Level, wrap_s: WrapMode, wrap_t: WrapMode) -> Self {
+        let lut = &*SRGB_TO_LINEAR;
+        let mut levels = vec![base];
+        loop {
+            let src = levels.last().expect("the chain has its base level");
+            if src.width == 1 && src.height == 1 {
+                break;
+            }
+            let (w, h) = ((src.width / 2).max(1), (src.height / 2).max(1));
+            let mut texels = Vec::with_capacity(w as usize * h as usize);
+            let span = |d: u32, dst: u32, src: u32| {
+                let first = (d * 2).min(src - 1);
+                let last = if d + 1 == dst { src - 1 } else { d * 2 + 1 };
+                first..=last.min(src - 1)
+            };
+            for y in 0..h {
+                for x in 0..w {
+                    let mut sum = Vec4::ZERO;
+                    let mut count = 0.0;
+                    for sy in span(y, h, src.height) {
+                        for sx in span(x, w, src.width) {
+                            let t = src.texels[(sy * src.width + sx) as usize];
+                            sum += Vec4::new(
+                                lut[t[0] as usize],
+                                lut[t[1] as usize],
+                                lut[t[2] as usize],
+                                f32::from(t[3]) / 255.0,
+                            );
+                            count += 1.0;
+                        }
+                    }
+                    let m = sum / count;
+                    texels.push([
+                        linear_to_srgb8(m.x),
+                        linear_to_srgb8(m.y),
+                        linear_to_srgb8(m.z),
+                        unorm8(m.w),
+                    ]);
+                }
+            }
+            levels.push(Level {
+                width: w,
+                height: h,
+                texels,
+            });
+        }
+        Self {
+            levels,
+            wrap_s,
+            wrap_t,
+        }
+    }
+
+    /// Number of mip levels (1 for a 1 x 1 texture).
+    #[inline]
+    #[must_use]
+    pub fn levels(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// Width and height of level `level` (the last level past the end).
+    #[inline]
+    #[must_use]
+    pub fn size(&self, level: usize) -> (u32, u32) {
+        let l = &self.levels[level.min(self.levels.len() - 1)];
+        (l.width, l.height)
+    }
+
+    /// The wrap modes along u and v.
+    #[inline]
+    #[must_use]
+    pub fn wrap(&self) -> (WrapMode, WrapMode) {
+        (self.wrap_s, self.wrap_t)
+    }
+
+    /// Texel `(x, y)` of `level`, after wrapping, as linear RGBA.
+    #[inline]
+    #[must_use]
+    pub fn texel(&self, level: usize, x: i64, y: i64) -> Vec4 {
+        let l = &self.levels[level.min(self.levels.len() - 1)];
+        let i = self.wrap_s.apply(x, l.width);
+        let j = self.wrap_t.apply(y, l.height);
+        let t = l.texels[(j * l.width + i) as usize];
+        let lut = &*SRGB_TO_LINEAR;
+        Vec4::new(
+            lut[t[0] as usize],
+            lut[t[1] as usize],
+            lut[t[2] as usize],
+            f32::from(t[3]) / 255.0,
+        )
+    }
+
+    /// Bilinear sample of one level: with `x = u w - 1/2`, `y = v h - 1/2`,
+    /// `T = (1-fx)(1-fy) t00 + fx (1-fy) t10 + (1-fx) fy t01 + fx fy t11` over the four texels
+    /// around `(x, y)`, each index wrapped on its own. Non-finite coordinates read texel 0.
+    #[must_use]
+    pub fn sample_level(&self, uv: Vec2, level: usize) -> Vec4 {
+        let level = level.min(self.levels.len() - 1);
+        let (w, h) = self.size(level);
+        let finite = |v: f32| if v.is_finite() { v } else { 0.0 };
+        let x = finite(uv.x) * w as f32 - 0.5;
+        let y = finite(uv.y) * h as f32 - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        // Saturating casts: huge coordinates stay in range of the i64 wrap arithmetic.
+        let (ix, iy) = (x0 as i64, y0 as i64);
+        let t00 = self.texel(level, ix, iy);
+        let t10 = self.texel(level, ix.saturating_add(1), iy);
+        let t01 = self.texel(level, ix, iy.saturating_add(1));
+        let t11 = self.texel(level, ix.saturating_add(1), iy.saturating_add(1));
+        let top = t00.lerp(t10, fx);
+        let bottom = t01.lerp(t11, fx);
+        top.lerp(bottom, fy)
+    }
+
+    /// The level of detail `lambda = log2(rho)`, `rho = max(|du/dx, dv/dx| , |du/dy, dv/dy|)`
+    /// measured in texels of level 0 (OpenGL 4.6 section 8.14, the isotropic footprint), clamped
+    /// to `[0, levels - 1]`; non-finite derivatives give 0.
+    #[must_use]
+    pub fn lod(&self, duv_dx: Vec2, duv_dy: Vec2) -> f32 {
+        let (w, h) = self.size(0);
+        let scale = Vec2::new(w as f32, h as f32);
+        let rho = (duv_dx * scale)
+            .length_squared()
+            .max((duv_dy * scale).length_squared())
+            .sqrt();
+        let max = (self.levels.len() - 1) as f32;
+        let lambda = rho.log2();
+        if lambda.is_nan() {
+            0.0
+        } else {
+            lambda.clamp(0.0, max)
+        }
+    }
+
+    /// Trilinear sample: bilinear in levels `floor(lambda)` and `floor(lambda) + 1`, blended by
+    /// the fraction of `lambda = lod(duv_dx, duv_dy)`; `duv_dx` and `duv_dy` are the changes of
+    /// `uv` from one pixel to the next along the screen's x and y.
+    #[must_use]
+    pub fn sample(&self, uv: Vec2, duv_dx: Vec2, duv_dy: Vec2) -> Vec4 {
+        let lambda = self.lod(duv_dx, duv_dy);
+        let k = lambda.floor();
+        let f = lambda - k;
+        let k = k as usize;
+        let a = self.sample_level(uv, k);
+        if f <= 0.0 || k + 1 >= self.levels.len() {
+            return a;
+        }
+        a.lerp(self.sample_level(uv, k + 1), f)
+    }
+}
+
+fn check(width: u32, height: u32, found: usize) -> Result<(), TextureError> {
+    if width == 0 || height == 0 || width > MAX_TEXTURE_SIZE || height > MAX_TEXTURE_SIZE {
+        return Err(TextureError::Size { width, height });
+    }
+    let expected = width as usize * height as usize;
+    if found != expected {
+        return Err(TextureError::Length {
+            width,
+            height,
+            expected,
+            found,
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A 4 x 4 texture whose texel (i, j) has red = i/3 and green = j/3 in sRGB bytes 0, 85, 170, 255.
+    fn ramp() -> Texture {
+        let texels: Vec<[u8; 4]> = (0..16)
+            .map(|k| [(k % 4) as u8 * 85, (k / 4) as u8 * 85, 0, 255])
+            .collect();
+        Texture::from_srgb8(4, 4, &texels, WrapMode::Repeat, WrapMode::Repeat).unwrap()
+    }
+
+    fn lin(byte: u8) -> f32 {
+        SRGB_TO_LINEAR[byte as usize]
+    }
+
+    #[test]
+    fn texel_centres_give_exact_texels() {
+        let t = ramp();
+        for j in 0..4 {
+            for i in 0..4 {
+                let uv = Vec2::new((i as f32 + 0.5) / 4.0, (j as f32 + 0.5) / 4.0);
+                let s = t.sample_level(uv, 0);
+                assert_eq!(
+                    s,
+                    Vec4::new(lin(i * 85), lin(j * 85), 0.0, 1.0),
+                    "texel {i} {j}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn bilinear_between_centres_is_the_linear_mean() {
+        let t = ramp();
+        // Halfway between texels (1, 2) and (2, 2): x = 2 - 0.5 = 1.5.
+        let s = t.sample_level(Vec2::new(0.5, 2.5 / 4.0), 0);
+        assert!((s.x - 0.5 * (lin(85) + lin(170))).abs() < 1e-6);
+        assert!((s.y - lin(170)).abs() < 1e-6);
+        // The centre of four texels: the mean of the four.
+        let s = t.sample_level(Vec2::new(0.5, 0.5), 0);
+        assert!((s.y - 0.5 * (lin(85) + lin(170))).abs() < 1e-6);
+    }
+
+    #[test]
+    fn srgb_round_trip_is_exact_for_bytes() {
+        for b in 0..=255u8 {
+            assert_eq!(linear_to_srgb8(lin(b)), b);
+        }
+        assert!((lin(128) - 0.215_861).abs() < 1e-5);
+    }
+
+    #[test]
+    fn wrap_modes_map_indices() {
+        let n = 4;
+        let r: Vec<u32> = (-5..9).map(|i| WrapMode::Repeat.apply(i, n)).collect();
+        assert_eq!(r, [3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0]);
+        let c: Vec<u32> = (-5..9).map(|i| WrapMode::ClampToEdge.apply(i, n)).collect();
+        assert_eq!(c, [0, 0, 0, 0, 0, 0, 1, 2, 3, 3, 3, 3, 3, 3]);
+        let m: Vec<u32> = (-5..9)
+            .map(|i| WrapMode::MirroredRepeat.apply(i, n))
+            .collect();
+        assert_eq!(m, [3, 3, 2, 1, 0, 0, 1, 2, 3, 3, 2, 1, 0, 0]);
+    }
+
+    #[test]
+    fn wrap_modes_outside_the_unit_square() {
+        let t = ramp();
+        let red = |tex: &Texture, u: f32| tex.sample_level(Vec2::new(u, 0.125), 0).x;
+        // Repeat: u + 1 reads the same texel.
+        assert_eq!(red(&t, 1.125), lin(0));
+        assert_eq!(red(&t, -0.125), lin(255));
+        let clamp = Texture {
+            wrap_s: WrapMode::ClampToEdge,
+            ..t.clone()
+        };
+        assert_eq!(red(&clamp, 1.875), lin(255));
+        assert_eq!(red(&clamp, -3.0), lin(0));
+        // Across the seam at u = 0, clamp reads the edge texel alone, repeat blends with the
+        // far edge.
+        assert_eq!(red(&clamp, 0.0), lin(0));
+        assert!((red(&t, 0.0) - 0.5 * lin(255)).abs() < 1e-6);
+        let mirror = Texture {
+            wrap_s: WrapMode::MirroredRepeat,
+            ..t
+        };
+        // u in [1, 2) is reversed: 1.125 is texel 3's centre (the first texel past the mirror).
+        assert_eq!(red(&mirror, 1.125), lin(255));
+        assert_eq!(red(&mirror, 1.875), lin(0));
+        assert_eq!(red(&mirror, -0.125), lin(0));
+    }
+
+    #[test]
+    fn chain_sizes_and_box_filter() {
+        let t = ramp();
+        assert_eq!(t.levels(), 3);
+        assert_eq!((t.size(1), t.size(2)), ((2, 2), (1, 1)));
+        // Level 1 texel (0, 0) is the linear mean of reds 0, 85, 0, 85.
+        let expected = linear_to_srgb8(0.5 * (lin(0) + lin(85)));
+        assert_eq!(t.texel(1, 0, 0).x, lin(expected));
+        // Non-square and odd: 5 x 2 -> 2 x 1 -> 1 x 1; the odd column joins the last texel.
+        let texels: Vec<[u8; 4]> = (0..10)
+            .map(|k| [if k % 5 == 4 { 255 } else { 0 }, 0, 0, 255])
+            .collect();
+        let t = Texture::from_srgb8(5, 2, &texels, WrapMode::Repeat, WrapMode::Repeat).unwrap();
+        assert_eq!(t.levels(), 3);
+        assert_eq!(t.size(1), (2, 1));
+        assert_eq!(t.texel(1, 0, 0).x, 0.0);
+        assert_eq!(t.texel(1, 1, 0).x, lin(linear_to_srgb8(1.0 / 3.0)));
+    }
+
+    #[test]
+    fn level_selection_from_the_footprint() {
+        // 256 x 256: 9 levels.
+        let texels = vec![[0u8, 0, 0, 255]; 256 * 256];
+        let t = Texture::from_srgb8(256, 256, &texels, WrapMode::Repeat, WrapMode::Repeat).unwrap();
+        assert_eq!(t.levels(), 9);
+        let d = |texels_per_pixel: f32| Vec2::new(texels_per_pixel / 256.0, 0.0);
+        assert_eq!(t.lod(d(1.0), Vec2::ZERO), 0.0);
+        assert_eq!(t.lod(d(0.25), Vec2::ZERO), 0.0); // magnified: the base level
+        assert!((t.lod(d(4.0), Vec2::ZERO) - 2.0).abs() < 1e-6);
+        assert!((t.lod(Vec2::ZERO, Vec2::new(0.0, 8.0 / 256.0)) - 3.0).abs() < 1e-6);
+        // The larger of the two axes decides.
+        assert!((t.lod(d(2.0), Vec2::new(0.0, 16.0 / 256.0)) - 4.0).abs() < 1e-6);
+        assert_eq!(t.lod(d(1e9), Vec2::ZERO), 8.0);
+        assert_eq!(t.lod(Vec2::NAN, Vec2::ZERO), 0.0);
+    }
+
+    #[test]
+    fn trilinear_blends_the_two_nearest_levels() {
+        // A 2 x 2 checker: level 0 black/white, level 1 the linear mean 0.5.
+        let b = [0, 0, 0, 255];
+        let w = [255, 255, 255, 255];
+        let t =
+            Texture::from_srgb8(2, 2, &[b, w, w, b], WrapMode::Repeat, WrapMode::Repeat).unwrap();
+        let mid = lin(linear_to_srgb8(0.5));
+        let centre = Vec2::new(0.25, 0.25);
+        assert_eq!(t.sample(centre, Vec2::new(0.5, 0.0), Vec2::ZERO).x, 0.0); // lambda 0
+        assert_eq!(t.sample(centre, Vec2::new(1.0, 0.0), Vec2::ZERO).x, mid); // lambda 1
+        // lambda = 0.5: halfway between black and the mean.
+        let half = t
+            .sample(centre, Vec2::new(2f32.sqrt() / 2.0, 0.0), Vec2::ZERO)
+            .x;
+        assert!((half - 0.5 * mid).abs() < 1e-5, "{half}");
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let r = WrapMode::Repeat;
+        assert_eq!(
+            Texture::from_srgb8(0, 4, &[], r, r),
+            Err(TextureError::Size {
+                width: 0,
+                height: 4
+            })
+        );
+        assert!(matches!(
+            Texture::from_linear(2, 2, &[[0.0; 4]; 3], r, r),
+            Err(TextureError::Length {
+                expected: 4,
+                found: 3,
+                ..
+            })
+        ));
+    }
+
+    proptest! {
+        #[test]
+        fn samples_stay_within_the_texel_range(
+            u in -1e6f32..1e6, v in -1e6f32..1e6, dx in -1.0f32..1.0, dy in -1.0f32..1.0,
+            wrap in 0usize..3,
+        ) {
+            let modes = [WrapMode::Repeat, WrapMode::ClampToEdge, WrapMode::MirroredRepeat];
+            let t = Texture { wrap_s: modes[wrap], wrap_t: modes[2 - wrap], ..ramp() };
+            let s = t.sample(Vec2::new(u, v), Vec2::new(dx, 0.0), Vec2::new(0.0, dy));
+            prop_assert!(s.min_element() >= 0.0 && s.max_element() <= 1.0 + 1e-6);
+            prop_assert!((s.w - 1.0).abs() < 1e-6);
+        }
+    }
+}
