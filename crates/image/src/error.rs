@@ -93,6 +93,19 @@ pub enum ImageError {
         /// Comma-separated channel names of all layers.
         channels: String,
     },
+    /// A file declares an image larger than [`MAX_SIDE`](crate::MAX_SIDE) a side or
+    /// [`MAX_PIXELS`](crate::MAX_PIXELS) in all: refused before any pixel memory is allocated.
+    #[error("{}: image of {width}x{height} pixels ({layers} layers) exceeds the limits of {} a side and {} pixels in all", path.display(), crate::MAX_SIDE, crate::MAX_PIXELS)]
+    TooLarge {
+        /// The file being read.
+        path: PathBuf,
+        /// Width of the largest layer.
+        width: u64,
+        /// Height of the largest layer.
+        height: u64,
+        /// Number of layers (parts) in the file.
+        layers: usize,
+    },
     /// A decoder panicked on malformed input; reported as an error instead of unwinding further.
     #[error("{}: {format} decoder failed on malformed data", path.display())]
     DecoderPanic {

@@ -109,6 +109,58 @@ pub fn decode_exr(bytes: &[u8]) -> Result<Image, ImageError> {
     decode(bytes, Path::new(MEMORY))
 }
 
+/// Why [`decode`] stopped inside the guarded region.
+enum SizeOrExr {
+    Size(ImageError),
+    Exr(exr::error::Error),
+}
+
+impl From<exr::error::Error> for SizeOrExr {
+    fn from(e: exr::error::Error) -> Self {
+        Self::Exr(e)
+    }
+}
+
+/// Refuses files whose headers declare more than [`MAX_SIDE`](crate::MAX_SIDE) pixels a side or
+/// more than [`MAX_PIXELS`](crate::MAX_PIXELS) pixels over all layers, from the headers alone:
+/// the decoder allocates every channel of every layer up front, so a few bytes claiming a
+/// 10^5 x 10^5 image would otherwise exhaust memory (found by fuzzing).
+fn check_size(bytes: &[u8], path: &Path) -> Result<(), SizeOrExr> {
+    let meta = exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false)?;
+    let (mut samples, mut too_large, mut width, mut height) = (0u64, false, 0u64, 0u64);
+    for h in &meta.headers {
+        let (w, hh) = (h.layer_size.0 as u64, h.layer_size.1 as u64);
+        let pixels = w.saturating_mul(hh);
+        if pixels >= width * height {
+            (width, height) = (w, hh);
+        }
+        too_large |= w > u64::from(crate::MAX_SIDE) || hh > u64::from(crate::MAX_SIDE);
+        too_large |= pixels > PIXEL_BUDGET;
+        // Each channel is a buffer of its own: many-channel or many-layer files add up.
+        let channels = h.channels.list.len() as u64;
+        samples = samples.saturating_add(pixels.saturating_mul(channels));
+    }
+    // RGBA is four channels: four samples per pixel of the budget.
+    if too_large || samples > 4 * PIXEL_BUDGET {
+        return Err(SizeOrExr::Size(ImageError::TooLarge {
+            path: path.to_path_buf(),
+            width,
+            height,
+            layers: meta.headers.len(),
+        }));
+    }
+    Ok(())
+}
+
+/// [`MAX_PIXELS`](crate::MAX_PIXELS), smaller under `cargo fuzz` so that the largest image the
+/// fuzzer can declare stays inside its memory limit (the logic is the same).
+#[allow(unexpected_cfgs)]
+const PIXEL_BUDGET: u64 = if cfg!(fuzzing) {
+    1 << 20
+} else {
+    crate::MAX_PIXELS
+};
+
 fn decode(bytes: &[u8], path: &Path) -> Result<Image, ImageError> {
     let exr_error = |source| ImageError::Exr {
         path: path.to_path_buf(),
@@ -117,6 +169,7 @@ fn decode(bytes: &[u8], path: &Path) -> Result<Image, ImageError> {
     // The decoder is third-party code fed with untrusted bytes; turn a panic on malformed input into
     // an error. Nothing it touches outlives the call, so unwind safety is not a concern.
     let read = panic::catch_unwind(AssertUnwindSafe(|| {
+        check_size(bytes, path)?;
         exr::prelude::read()
             .no_deep_data()
             .largest_resolution_level()
@@ -124,12 +177,16 @@ fn decode(bytes: &[u8], path: &Path) -> Result<Image, ImageError> {
             .all_layers()
             .all_attributes()
             .from_buffered(Cursor::new(bytes))
+            .map_err(SizeOrExr::Exr)
     }))
     .map_err(|_| ImageError::DecoderPanic {
         path: path.to_path_buf(),
         format: Format::Exr,
     })?
-    .map_err(exr_error)?;
+    .map_err(|e| match e {
+        SizeOrExr::Size(e) => e,
+        SizeOrExr::Exr(e) => exr_error(e),
+    })?;
 
     let mut found = Vec::new();
     for layer in &read.layer_data {

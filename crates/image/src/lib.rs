@@ -62,5 +62,10 @@ pub use format::{Format, OutputOptions, write_image};
 pub use ldr::{decode_ldr, encode_jpeg, encode_png, read_ldr, write_jpeg, write_png};
 pub use tone::{Display, ToneMap, linear_to_srgb8, srgb_decode, srgb_encode, to_rgba8, tone_map};
 
+/// Largest width or height of an image read from a file (the scene format's limit per side).
+pub const MAX_SIDE: u32 = 32_768;
+/// Largest number of pixels of an image read from a file: 2^28, the scene format's frame limit.
+pub const MAX_PIXELS: u64 = 1 << 28;
+
 /// The path named in errors of the in-memory encoders and decoders.
 pub(crate) const MEMORY: &str = "<memory>";
