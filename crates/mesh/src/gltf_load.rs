@@ -207,21 +207,44 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<gltf::Gltf, MeshError> {
             })
         }
     };
-    // Validation rejects unknown required extensions too; parse again without it only on failure,
-    // so that the common path parses the JSON once.
-    match gltf::Gltf::from_slice(json) {
-        Ok(mut doc) => {
-            unsupported(&doc)?;
-            doc.blob = blob.map(<[u8]>::to_vec);
-            Ok(doc)
-        }
-        Err(e) => {
-            if let Ok(raw) = gltf::Gltf::from_slice_without_validation(json) {
-                unsupported(&raw)?;
+    // Deserialize once, report unsupported extensions (validation would reject them less
+    // clearly), check what the validator itself indexes blindly, then validate.
+    let raw = gltf::Gltf::from_slice_without_validation(json).map_err(|e| gltf_error(path, &e))?;
+    unsupported(&raw)?;
+    check_position_accessors(path, raw.as_json())?;
+    let document =
+        gltf::Document::from_json(raw.document.into_json()).map_err(|e| gltf_error(path, &e))?;
+    Ok(gltf::Gltf {
+        document,
+        blob: blob.map(<[u8]>::to_vec),
+    })
+}
+
+/// Every primitive's POSITION accessor exists.
+///
+/// gltf-json 1.4's validator reads `accessors[POSITION]` without a bounds check (a panic on a
+/// dangling index, found by fuzzing), so this runs first.
+fn check_position_accessors(path: &Path, root: &gltf::json::Root) -> Result<(), MeshError> {
+    use gltf::json::validation::Checked;
+    let key = Checked::Valid(gltf::json::mesh::Semantic::Positions);
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            if let Some(a) = prim.attributes.get(&key)
+                && a.value() >= root.accessors.len()
+            {
+                return Err(err(
+                    path,
+                    format!("mesh {m} primitive {p}"),
+                    format!(
+                        "POSITION accessor {} does not exist ({} accessors)",
+                        a.value(),
+                        root.accessors.len()
+                    ),
+                ));
             }
-            Err(gltf_error(path, &e))
         }
     }
+    Ok(())
 }
 
 /// The JSON chunk and the (possibly truncated) BIN chunk of a GLB file (glTF 2.0 section 4.4).
@@ -313,7 +336,7 @@ fn resolve_buffers(
                     decode_data_uri(rest).map_err(|m| err(path, &element, m))?.0
                 } else {
                     let file = dir.join(percent_decode(uri));
-                    std::fs::read(&file)
+                    read_buffer_file(&file, b.length())
                         .map_err(|e| err(path, &element, format!("{}: {e}", file.display())))?
                 }
             }
@@ -332,6 +355,29 @@ fn resolve_buffers(
         out.push(data);
     }
     Ok(out)
+}
+
+/// The first `length` bytes of an external buffer file.
+///
+/// The URI comes from an untrusted file: it may name a device (`/dev/zero`, a FIFO) that never
+/// ends, or claim a `byteLength` far beyond the file. Only regular files are read, their size is
+/// compared with `byteLength` before any allocation, and no more than `length` bytes are read.
+fn read_buffer_file(file: &Path, length: usize) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    // Asked before opening: opening a FIFO would block until something writes to it.
+    let meta = std::fs::metadata(file)?;
+    if !meta.is_file() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file",
+        ));
+    }
+    // A shorter file is read whole; the caller's byteLength check then names both sizes.
+    let f = std::fs::File::open(file)?;
+    let n = meta.len().min(length as u64);
+    let mut data = Vec::with_capacity(n as usize);
+    f.take(n).read_to_end(&mut data)?;
+    Ok(data)
 }
 
 /// Decodes the part after `data:` of a data URI: `[mime][;base64],payload`.
@@ -644,7 +690,24 @@ fn read_primitive(
         (0..n as u32).collect()
     };
     match prim.mode() {
-        Mode::Triangles => mesh.set_triangles(vertex_list, material),
+        Mode::Triangles => {
+            // A partial triangle is a broken file, not something to drop silently.
+            if !vertex_list.len().is_multiple_of(3) {
+                let what = prim.indices().map_or_else(
+                    || format!("accessor {}", pa.index()),
+                    |a| format!("accessor {}", a.index()),
+                );
+                return Err(err(
+                    path,
+                    what,
+                    format!(
+                        "{} vertices in a triangle list: not a multiple of 3",
+                        vertex_list.len()
+                    ),
+                ));
+            }
+            mesh.set_triangles(vertex_list, material);
+        }
         // glTF 2.0 section 3.7.2.1: strip triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2}).
         Mode::TriangleStrip => {
             let v = &vertex_list;

@@ -32,6 +32,10 @@ pub fn load_obj(path: &Path, options: &LoadOptions) -> Result<Model, MeshError> 
     let bad_mtl: std::cell::RefCell<Vec<PathBuf>> = std::cell::RefCell::new(Vec::new());
     let result = tobj::load_obj_buf(&mut Cursor::new(&bytes), &tobj_options, |mtl| {
         let full = dir.join(mtl);
+        // `mtllib /dev/zero` must not read forever: only regular files are libraries.
+        if !std::fs::metadata(&full).is_ok_and(|m| m.is_file()) {
+            return Err(tobj::LoadError::OpenFileFailed);
+        }
         match std::fs::read(&full) {
             Ok(data) => tobj::load_mtl_buf(&mut Cursor::new(data)).inspect_err(|_| {
                 bad_mtl.borrow_mut().push(full.clone());
