@@ -105,7 +105,8 @@ fn render(a: &RenderArgs) -> Result<(), CliError> {
         let prepared = Prepared::new(&scene)?;
         require_triangles(&a.input, &prepared)?;
         let mut renderer = Renderer::new();
-        let image = prepared.render(&mut renderer)?;
+        let image = prepared
+            .render_with_progress(&mut renderer, &|done, total| progress.update(done, total))?;
         progress.finish();
         Ok((image, prepared.triangle_count()))
     })?;
