@@ -11,7 +11,7 @@ use std::sync::LazyLock;
 use glam::{Vec2, Vec4};
 
 /// How texture coordinates outside `[0, 1]` are mapped back (glTF sampler `wrapS`/`wrapT`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum WrapMode {
     /// Tile: texel `i` is `i mod size`.
     #[default]
