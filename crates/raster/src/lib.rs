@@ -137,8 +137,9 @@ impl Default for Settings {
     }
 }
 
-/// Largest accepted image width or height in pixels.
-pub const MAX_SIZE: u32 = 16384;
+/// Largest accepted image width or height in pixels: the scene format's limit per side (the
+/// fixed-point edge arithmetic is bounded by [`MAX_SAMPLE_EXTENT`], not by this).
+pub const MAX_SIZE: u32 = 32_768;
 /// Largest accepted supersampling factor S.
 pub const MAX_SAMPLES: u32 = 16;
 /// Largest accepted `width * samples` and `height * samples` (keeps the fixed-point edge

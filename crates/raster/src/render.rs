@@ -572,6 +572,11 @@ impl Renderer {
                     shaded.fetch_add(n, Ordering::Relaxed);
                 });
         }
+        // Every write path (spans, polygons, resolve) replaces non-finite colours: check it.
+        debug_assert!(
+            count || self.frame.pixels.iter().flatten().all(|v| v.is_finite()),
+            "a non-finite value reached the framebuffer"
+        );
         self.stats = FrameStats {
             triangles_in: prims,
             triangles_drawn: drawn,
