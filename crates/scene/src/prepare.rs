@@ -211,6 +211,26 @@ fn object_prefix(scene: &Scene, index: usize, object: &ObjectSpec) -> String {
     }
 }
 
+/// `scene.toml:5:8: empty.obj: the mesh has no faces ...`, placed at the object's mesh; just
+/// `empty.obj: ...` for a model shown alone.
+fn empty_mesh_error(scene: &Scene, index: usize, spec: &ObjectSpec, path: &Path) -> SceneError {
+    let message = format!(
+        "{}: the mesh has no faces (nothing to draw)",
+        path.display()
+    );
+    if scene.model.is_some() && path == scene.origin {
+        return SceneError::input(path, "the mesh has no faces (nothing to draw)");
+    }
+    match spec.place {
+        Some(place) => SceneError::Invalid {
+            file: scene.origin.clone(),
+            place,
+            message,
+        },
+        None => SceneError::input(&scene.origin, format!("object {}: {message}", index + 1)),
+    }
+}
+
 fn builtin_mesh(b: Builtin, segments: u32) -> Result<Mesh, illum_mesh::MeshError> {
     match b {
         Builtin::Sphere => shapes::sphere(segments),
@@ -273,6 +293,12 @@ fn prepare_object(
     // On "auto", builtins take smooth normals (their analytic ones only on "file").
     let is_file = matches!(spec.mesh, MeshSource::File(_));
     mesh.validate().map_err(mesh_err)?;
+    if let MeshSource::File(path) = &spec.mesh
+        && mesh.face_count() == 0
+    {
+        // A file with no faces (only vertices, points or lines) is a mistake, not a blank image.
+        return Err(empty_mesh_error(scene, index, spec, path));
+    }
     mesh.transform(spec.transform.matrix());
 
     // Normals are computed in world space, after the transform, from the world-space geometry.

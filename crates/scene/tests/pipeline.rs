@@ -439,21 +439,52 @@ fn model_errors() {
         "{err}"
     );
     assert!(matches!(err, SceneError::Mesh { .. }));
-    // A model with no faces renders the background under the automatic camera.
+    // A model with no faces is bad input (not a blank image), named by the model alone.
     let empty = write(dir.path(), "empty.obj", b"v 0 0 0\n");
-    let mut s = Scene::load(&empty, &ModelOptions::default()).unwrap();
-    s.apply(&Overrides {
-        width: Some(8),
-        height: Some(8),
-        ..Overrides::default()
-    });
-    let p = Prepared::new(&s).unwrap();
-    assert_eq!(p.triangle_count(), 0);
-    let image = p.render(&mut Renderer::new()).unwrap();
-    assert!(image.pixels().iter().all(|px| *px == [0.0; 4]));
+    let s = Scene::load(&empty, &ModelOptions::default()).unwrap();
+    let err = Prepared::new(&s).unwrap_err();
+    assert!(!err.is_io(), "{err}");
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "{}: the mesh has no faces (nothing to draw)",
+            empty.display()
+        )
+    );
     let obj = write(dir.path(), "bad.obj", b"v 0 0 0\nf 1 2 3\n");
     let err = Prepared::new(&Scene::load(&obj, &ModelOptions::default()).unwrap()).unwrap_err();
     assert!(!err.is_io(), "{err}");
+}
+
+#[test]
+fn object_whose_mesh_has_no_faces_is_placed() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "empty.obj", b"# nothing\nv 0 0 0\nl 1 1\n");
+    let scene = write(
+        dir.path(),
+        "scene.toml",
+        b"[image]\nwidth = 8\nheight = 8\n[[object]]\nmesh = \"sphere\"\n\n[[object]]\nmesh = \"empty.obj\"\n",
+    );
+    let s = Scene::load(&scene, &ModelOptions::default()).unwrap();
+    let err = Prepared::new(&s).unwrap_err();
+    assert!(!err.is_io(), "{err}");
+    let SceneError::Invalid { place, .. } = &err else {
+        panic!("expected a placed error, got {err:?}")
+    };
+    // The place of the object's mesh: `mesh = "empty.obj"` on line 8, its value at column 8.
+    assert_eq!((place.line, place.column), (8, 8), "{err}");
+    let text = err.to_string();
+    assert!(
+        text.starts_with(&format!("{}:8:8: ", scene.display())),
+        "{text}"
+    );
+    assert!(
+        text.ends_with(&format!(
+            "{}: the mesh has no faces (nothing to draw)",
+            dir.path().join("empty.obj").display()
+        )),
+        "{text}"
+    );
 }
 
 mod properties {
