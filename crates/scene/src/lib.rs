@@ -26,6 +26,7 @@ mod format;
 mod model;
 mod prepare;
 mod spec;
+mod surface;
 
 use std::path::{Path, PathBuf};
 
@@ -35,7 +36,7 @@ pub use error::{Place, SceneError};
 pub use illum_lighting::SpecularModel;
 pub use illum_raster::{Interpolation, ShadingMode};
 pub use illum_trace::Normalization;
-pub use model::{MODEL_AMBIENT, RIG};
+pub use model::{MODEL_AMBIENT, RIG, VIEW_AZIMUTH_DEG, VIEW_ELEVATION_DEG};
 pub use prepare::{CameraInfo, LightInfo, MaterialInfo, Prepared, SceneInfo};
 pub use spec::{
     Builtin, CameraSpec, DEFAULT_AMBIENT, ImageSpec, LightSpec, MAX_BOUNCES, MAX_SAMPLES_PER_FRAME,

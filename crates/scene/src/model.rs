@@ -95,6 +95,22 @@ pub(crate) fn gltf_material(m: &GltfMaterial) -> Material {
     sanitize(Material::new(kd, kd, ks, phong_exponent(m.roughness)))
 }
 
+/// `m` with the emission `E` added as is: `I = E + Ka Ia + ...` is `Ka' Ia` with
+/// `Ka' = Ka + E / Ia` per channel (the model has no emission term, and the ambient term is the
+/// one that does not depend on the lights or the normal). A channel where `Ia = 0` cannot carry
+/// it and keeps `Ka`. Vertex colours and textures, which multiply `Ka`, also tint the emission.
+pub(crate) fn with_emission(m: Material, e: [f32; 3], ia: Vec3) -> Material {
+    let e = Vec3::from_array(e);
+    if !e.is_finite() || e.cmple(Vec3::ZERO).all() {
+        return m;
+    }
+    let add = Vec3::select(ia.cmpgt(Vec3::ZERO), e.max(Vec3::ZERO) / ia, Vec3::ZERO);
+    Material {
+        ka: m.ka + add,
+        ..m
+    }
+}
+
 /// `n = max(2 / alpha^2 - 2, 1)`, `alpha = clamp(roughness^2, 0.02, 1)`.
 pub(crate) fn phong_exponent(roughness: f32) -> f32 {
     let r = if roughness.is_finite() {
@@ -119,12 +135,13 @@ fn sanitize(m: Material) -> Material {
     Material::new(v(m.ka), v(m.kd), v(m.ks), n)
 }
 
-/// A KHR_lights_punctual light, moved by the object's matrix `m`.
+/// A KHR_lights_punctual light, moved by the object's matrix `m`, before [`expose_file_lights`].
 ///
 /// One lux or candela is one unit of `Il`: directional `Il = color * intensity` (lux), point
 /// and spot `Il = color * intensity` (candela) with the inverse-square attenuation `p = 2, K = 0`,
 /// so that the illuminance at distance d is `I / d^2` as in the extension. Spots use the outer
-/// cone as the cutoff and exponent 0 (a hard edge); `range` is ignored.
+/// cone as the cutoff and Warn's exponent [`spot_exponent`] for the inner-to-outer fall-off;
+/// `range` is ignored (the extension only recommends it as a hint for culling).
 pub(crate) fn file_light(l: &ModelLight, m: Mat4) -> Option<Light> {
     let il = Vec3::from_array(l.color) * l.intensity;
     let il = if il.is_finite() {
@@ -138,15 +155,82 @@ pub(crate) fn file_light(l: &ModelLight, m: Mat4) -> Option<Light> {
     Some(match l.kind {
         ModelLightKind::Point => Light::point(position, il).with_attenuation(inverse_square),
         ModelLightKind::Directional => Light::directional(direction, il),
-        ModelLightKind::Spot { outer_cone, .. } => Light::spot(
+        ModelLightKind::Spot {
+            inner_cone,
+            outer_cone,
+        } => Light::spot(
             position,
             direction,
             il,
             outer_cone.to_degrees().clamp(0.0, 90.0),
-            0.0,
+            spot_exponent(inner_cone, outer_cone),
         )
         .with_attenuation(inverse_square),
     })
+}
+
+/// Warn's exponent `e` for a KHR spot with cone angles `inner <= outer` (radians): the
+/// extension's fall-off goes from 1 at the inner cone to 0 at the outer one, so half of it is
+/// reached at about `a_h = (inner + outer) / 2`; `cos(a_h)^e = 1/2` gives
+/// `e = ln(1/2) / ln(cos a_h)`, at most 1000 (and 0 when `a_h` is 0). Inside the inner cone
+/// Warn's factor is then between `2^-(inner/a_h)^2` and 1 instead of exactly 1.
+pub(crate) fn spot_exponent(inner: f32, outer: f32) -> f32 {
+    let outer = if outer.is_finite() {
+        outer.clamp(0.0, std::f32::consts::FRAC_PI_2)
+    } else {
+        0.0
+    };
+    let inner = if inner.is_finite() {
+        inner.clamp(0.0, outer)
+    } else {
+        0.0
+    };
+    let c = ((inner + outer) * 0.5).cos();
+    if c >= 1.0 || c <= 0.0 {
+        return 0.0;
+    }
+    (0.5f32.ln() / c.ln()).min(1000.0)
+}
+
+/// The one factor `k` applied to every file light: `k = 1 / max_l E_l`, where `E_l` is the
+/// largest channel of light l's illuminance at the centre `c` of the model's bounds (radius
+/// `r`): `Il` for a directional light, `Il / max(d, r/4)^2` for point and spot lights at
+/// distance d (spot cones ignored). Files give physical units (lux, candela) whose scale has
+/// nothing to do with the lecture's `Il ~ 1`: a 15 cd bulb 10 cm from the surface gives 1500.
+/// The factor is an automatic exposure: the ratios between the file's lights are kept and the
+/// brightest reaches the model's centre with 1. Non-finite or zero totals leave the lights as
+/// they are. Returns `k`.
+pub(crate) fn expose_file_lights(lights: &mut [Light], bounds: &Aabb) -> f32 {
+    let (c, r) = bounding_sphere(bounds);
+    let floor = (0.25 * r) * (0.25 * r);
+    let e = lights
+        .iter()
+        .map(|l| match l {
+            Light::Directional { intensity, .. } => intensity.max_element(),
+            Light::Point {
+                position,
+                intensity,
+                ..
+            }
+            | Light::Spot {
+                position,
+                intensity,
+                ..
+            } => intensity.max_element() / position.distance_squared(c).max(floor),
+        })
+        .fold(0.0f32, f32::max);
+    if !(e.is_finite() && e > 0.0) {
+        return 1.0;
+    }
+    let k = 1.0 / e;
+    for l in lights {
+        match l {
+            Light::Directional { intensity, .. }
+            | Light::Point { intensity, .. }
+            | Light::Spot { intensity, .. } => *intensity *= k,
+        }
+    }
+    k
 }
 
 /// The bounding sphere of `bounds`: its centre and half its diagonal (1 for empty or point bounds).
@@ -160,22 +244,67 @@ fn bounding_sphere(bounds: &Aabb) -> (Vec3, f32) {
     (centre, if r > 0.0 { r } else { 1.0 })
 }
 
-/// The automatic camera: from +Z of the bounds' centre, at the distance where the bounding
-/// sphere of radius r just fits the narrower of the two fields of view:
-/// `d = r / sin(min(fov_y, fov_x) / 2)` with `tan(fov_x / 2) = aspect tan(fov_y / 2)`;
-/// `near = (d - r) / 2`, `far = 2 (d + r)`.
-pub(crate) fn frame_bounds(bounds: &Aabb, aspect: f32, fov_y_deg: f32) -> CameraSpec {
+/// Azimuth of the automatic camera: this many degrees from +Z towards +X, about the up axis.
+pub const VIEW_AZIMUTH_DEG: f32 = 30.0;
+/// Elevation of the automatic camera above the horizontal plane, in degrees.
+pub const VIEW_ELEVATION_DEG: f32 = 20.0;
+/// Fraction of each half field of view left empty around the model.
+const FRAME_MARGIN: f32 = 0.08;
+
+/// The automatic camera: a slightly elevated three-quarter view, looking at the centre `c` of
+/// `bounds` along `-b` with `b = (sin az cos el, sin el, cos az cos el)` (az =
+/// [`VIEW_AZIMUTH_DEG`], el = [`VIEW_ELEVATION_DEG`]), a view that shows three sides of a box
+/// and reads depth better than a head-on one.
+///
+/// The distance is the smallest at which every point fits inside the field of view shrunk by
+/// [`FRAME_MARGIN`]: in the camera frame `(x, y, z) = ((p - c).r, (p - c).u, (p - c).b)`, a point
+/// is at depth `d - z` and fits when `|x| <= (d - z) t_x` and `|y| <= (d - z) t_y`, so
+/// `d = max_p (z + max(|x| / t_x, |y| / t_y))` with `t = (1 - margin) tan(fov / 2)`. This frames
+/// the geometry itself, whatever its size or position (a far-off or tiny model fills the frame
+/// as a unit one does); without points the bounding sphere is framed instead. `near` is half the
+/// distance to the nearest point (at least `d / 1000`), `far` twice the farthest.
+pub(crate) fn frame_points<'p>(
+    bounds: &Aabb,
+    points: impl Iterator<Item = &'p Vec3>,
+    aspect: f32,
+    fov_y_deg: f32,
+) -> CameraSpec {
     let (centre, r) = bounding_sphere(bounds);
+    let (az, el) = (
+        VIEW_AZIMUTH_DEG.to_radians(),
+        VIEW_ELEVATION_DEG.to_radians(),
+    );
+    let back = Vec3::new(az.sin() * el.cos(), el.sin(), az.cos() * el.cos());
+    let right = Vec3::Y.cross(back).normalize();
+    let up = back.cross(right);
     let half_y = (fov_y_deg * 0.5).to_radians();
-    let half_x = (aspect * half_y.tan()).atan();
-    let d = r / half_y.min(half_x).sin();
+    let ty = (1.0 - FRAME_MARGIN) * half_y.tan();
+    let tx = (1.0 - FRAME_MARGIN) * aspect * half_y.tan();
+    let (mut d, mut z_min, mut z_max) = (f32::NEG_INFINITY, f32::INFINITY, f32::NEG_INFINITY);
+    for p in points {
+        let q = *p - centre;
+        let (x, y, z) = (q.dot(right), q.dot(up), q.dot(back));
+        if !(x.is_finite() && y.is_finite() && z.is_finite()) {
+            continue;
+        }
+        d = d.max(z + (x.abs() / tx).max(y.abs() / ty));
+        z_min = z_min.min(z);
+        z_max = z_max.max(z);
+    }
+    if !(d.is_finite() && d > z_max) {
+        // No points (or all on the axis): the bounding sphere, as wide as the narrower view.
+        let half_x = (aspect * half_y.tan()).atan();
+        d = r / half_y.min(half_x).sin();
+        (z_min, z_max) = (-r, r);
+    }
+    let near = ((d - z_max) * 0.5).max(d * 1e-3);
     CameraSpec {
-        eye: centre + Vec3::new(0.0, 0.0, d),
+        eye: centre + back * d,
         target: centre,
         up: Vec3::Y,
         fov_y: fov_y_deg,
-        near: (d - r) * 0.5,
-        far: (d + r) * 2.0,
+        near,
+        far: ((d - z_min) * 2.0).max(near * 2.0),
     }
 }
 

@@ -4,22 +4,25 @@
 use std::collections::HashMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec2, Vec3};
 use illum_image::Image;
 use illum_lighting::Incidence;
 use illum_lighting::{Light, Lighting, Material};
 use illum_mesh::{Aabb, LoadOptions, Mesh, Model, ModelMaterial, shapes};
-use illum_raster::{Camera, DrawMesh, Primitives, Renderer, Settings, Visibility};
+use illum_raster::{Camera, DrawMesh, Primitives, Renderer, Settings, Texture, Visibility};
 use illum_trace::{Normalization, PathCamera, PathScene, PathSettings, ShadowTester, TriangleBvh};
 
 use crate::model::{
-    file_camera, file_light, frame_bounds, gltf_material, mtl_material, rig_lights,
+    expose_file_lights, file_camera, file_light, frame_points, gltf_material, mtl_material,
+    rig_lights, with_emission,
 };
 use crate::spec::{
     Builtin, LightSpec, MeshSource, NormalsMode, ObjectSpec, PolygonMode, RenderMethod, RenderSpec,
     default_material,
 };
+use crate::surface::{Extras, TextureCache};
 use crate::{Scene, SceneError};
 
 /// One object ready to draw: world-space arrays in the layout the rasterizer reads.
@@ -37,6 +40,18 @@ struct Object {
     face_centroids: Vec<Vec3>,
     face_materials: Vec<u32>,
     materials: Vec<Material>,
+    /// Texture coordinates (glTF's convention: v down the image), when the mesh has them.
+    #[allow(dead_code)]
+    uvs: Option<Vec<Vec2>>,
+    /// Diffuse texture per material.
+    #[allow(dead_code)]
+    textures: Vec<Option<Arc<Texture>>>,
+    /// Alpha-mask threshold on the texture's alpha per material (0: opaque).
+    #[allow(dead_code)]
+    alpha_cutoff: Vec<f32>,
+    /// Faces `0..front_faces` are the file's; the rest are the back sides of double-sided ones
+    /// (left out of the BVH, which needs each surface once).
+    front_faces: u32,
     triangle_count: usize,
     polygon_count: usize,
 }
@@ -124,6 +139,8 @@ pub struct SceneInfo {
     pub camera: Camera,
     /// Where the camera comes from: `scene`, `file: <name>` or `automatic`.
     pub camera_source: String,
+    /// What the loaders and the material mapping skipped or approximated, one sentence each.
+    pub notes: Vec<String>,
 }
 
 impl fmt::Display for SceneInfo {
@@ -164,6 +181,9 @@ impl fmt::Display for SceneInfo {
                 "  {}: eye {} target {} fov_y {}",
                 c.name, c.camera.eye, c.camera.target, c.camera.fov_y_deg
             )?;
+        }
+        for n in &self.notes {
+            writeln!(f, "note: {n}")?;
         }
         let c = &self.camera;
         write!(
@@ -242,13 +262,24 @@ fn builtin_mesh(b: Builtin, segments: u32) -> Result<Mesh, illum_mesh::MeshError
     }
 }
 
-fn model_material(m: &ModelMaterial) -> (String, Material) {
+/// The lecture's coefficients of a file's material, with the emission folded into `Ka` (see
+/// [`with_emission`]) for materials without a base colour texture: the loader does not give the
+/// emissive texture, and real files pair an emissive factor of 1 with one (the factor alone
+/// would paint the whole surface white).
+fn model_material(m: &ModelMaterial, ia: Vec3) -> (String, Material) {
     match m {
         ModelMaterial::Mtl(m) => (m.name.clone(), mtl_material(m)),
-        ModelMaterial::Gltf(g) => (
-            g.name.clone().unwrap_or_else(|| "unnamed".to_owned()),
-            gltf_material(g),
-        ),
+        ModelMaterial::Gltf(g) => {
+            let mat = gltf_material(g);
+            (
+                g.name.clone().unwrap_or_else(|| "unnamed".to_owned()),
+                if g.base_color_texture.is_none() {
+                    with_emission(mat, g.emissive, ia)
+                } else {
+                    mat
+                },
+            )
+        }
     }
 }
 
@@ -270,7 +301,9 @@ fn prepare_object(
     index: usize,
     spec: &ObjectSpec,
     cache: &mut HashMap<PathBuf, Model>,
+    textures: &mut TextureCache,
     infos: &mut Vec<MaterialInfo>,
+    notes: &mut Vec<String>,
     need_triangles: bool,
 ) -> Result<(Object, Option<Model>), SceneError> {
     let mesh_err = |source| SceneError::Mesh {
@@ -285,11 +318,47 @@ fn prepare_object(
         ),
         MeshSource::File(path) => {
             let model = load_model(cache, path).map_err(mesh_err)?;
-            let materials: Vec<(String, Material)> =
-                model.materials.iter().map(model_material).collect();
+            let materials: Vec<(String, Material)> = model
+                .materials
+                .iter()
+                .map(|m| model_material(m, scene.ambient))
+                .collect();
             (model.mesh.clone(), materials, Some(model.clone()))
         }
     };
+    // The file's textures, alpha modes and sides; an object's `material` replaces them all.
+    let extras = match (&model, spec.material) {
+        (Some(model), None) => {
+            let start = notes.len();
+            notes.extend(model.notes.iter().cloned());
+            let extras = textures.extras(&model.materials, mesh.uvs.is_some(), notes);
+            let prefix = object_prefix(scene, index, spec);
+            for n in &mut notes[start..] {
+                n.insert_str(0, &prefix);
+            }
+            extras
+        }
+        _ => Extras::default(),
+    };
+    if extras.invisible.iter().any(|&i| i) {
+        // MASK with a constant alpha under the cutoff: those faces are never drawn.
+        let fm = mesh.face_materials().to_vec();
+        mesh.retain_faces(|f, _| {
+            !extras
+                .invisible
+                .get(fm[f] as usize)
+                .copied()
+                .unwrap_or(false)
+        });
+    }
+    // OBJ's v runs up the image, glTF's (the rasterizer's) down.
+    let is_obj = matches!(&spec.mesh, MeshSource::File(p)
+        if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")));
+    if is_obj && let Some(uvs) = &mut mesh.uvs {
+        for uv in uvs {
+            uv.y = 1.0 - uv.y;
+        }
+    }
     // On "auto", builtins take smooth normals (their analytic ones only on "file").
     let is_file = matches!(spec.mesh, MeshSource::File(_));
     mesh.validate().map_err(mesh_err)?;
@@ -321,6 +390,11 @@ fn prepare_object(
             mesh
         }
     };
+    let (triangle_count, polygon_count) = (mesh.triangle_count(), mesh.face_count());
+    let front_faces = mesh.face_count() as u32;
+    if scene.shading.cull_backfaces && extras.double_sided.iter().any(|&d| d) {
+        append_back_sides(&mut mesh, &extras.double_sided);
+    }
     let normals: Vec<Vec3> = mesh
         .normals
         .take()
@@ -377,9 +451,28 @@ fn prepare_object(
         .colors
         .as_ref()
         .map(|c| c.iter().map(|v| v.truncate()).collect());
+    let nm = materials.len();
+    let pad = |mut v: Vec<f32>| {
+        v.resize(nm, 0.0);
+        v
+    };
+    let mut material_textures = extras.textures;
+    material_textures.resize(nm, None);
+    if spec.material.is_some() {
+        material_textures = vec![None; nm];
+    }
+    let textured = material_textures.iter().any(Option::is_some);
     let object = Object {
-        triangle_count: mesh.triangle_count(),
-        polygon_count: mesh.face_count(),
+        triangle_count,
+        polygon_count,
+        uvs: if textured { mesh.uvs.take() } else { None },
+        textures: material_textures,
+        alpha_cutoff: if spec.material.is_some() {
+            vec![0.0; nm]
+        } else {
+            pad(extras.alpha_cutoff)
+        },
+        front_faces,
         face_normals: mesh.face_normals(),
         face_centroids: mesh.face_centroids(),
         positions: std::mem::take(&mut mesh.positions),
@@ -394,6 +487,25 @@ fn prepare_object(
         materials,
     };
     Ok((object, model))
+}
+
+/// Appends the back side of every face whose material is double-sided: the same corners in
+/// reverse order (so that culling keeps exactly one of the two sides) on copies of the vertices
+/// with negated normals, so that a back face is lit with the flipped normal.
+fn append_back_sides(mesh: &mut Mesh, double_sided: &[bool]) {
+    let fm = mesh.face_materials().to_vec();
+    let mut back = mesh.clone();
+    back.retain_faces(|f, _| double_sided.get(fm[f] as usize).copied().unwrap_or(false));
+    if back.face_count() == 0 {
+        return;
+    }
+    back.reverse_winding();
+    if let Some(n) = &mut back.normals {
+        for n in n {
+            *n = -*n;
+        }
+    }
+    mesh.append(&back, 0);
 }
 
 /// The file camera `wanted` names (by name, else by 0-based index), or the first one.
@@ -492,7 +604,13 @@ fn build_tracer(
     for o in objects {
         let base = positions.len() as u32;
         positions.extend_from_slice(&o.positions);
-        triangles.extend(o.triangles.iter().map(|t| t.map(|i| i + base)));
+        triangles.extend(
+            o.triangles
+                .iter()
+                .zip(&o.source_face)
+                .filter(|&(_, &f)| f < o.front_faces)
+                .map(|(t, _)| t.map(|i| i + base)),
+        );
     }
     let bvh = TriangleBvh::new(&positions, &triangles)?;
     if !path {
@@ -510,6 +628,7 @@ fn build_tracer(
         // that uses it: the path tracer wants a direction everywhere.
         let own = &mut normals[first..];
         for t in &o.triangles {
+            // (Back sides included: their vertices are copies and need a direction too.)
             let [a, b, c] = t.map(|i| o.positions[i as usize]);
             let face = (b - a).cross(c - a).normalize_or_zero();
             for &i in t {
@@ -524,6 +643,7 @@ fn build_tracer(
         triangle_materials.extend(
             o.source_face
                 .iter()
+                .filter(|&&f| f < o.front_faces)
                 .map(|&f| base + o.face_materials[f as usize]),
         );
     }
@@ -574,13 +694,23 @@ impl Prepared {
         let needs_bvh = path || scene.shading.shadows;
 
         let mut cache = HashMap::new();
+        let mut textures = TextureCache::default();
+        let mut notes = Vec::new();
         let mut objects = Vec::with_capacity(scene.objects.len());
         let mut materials = Vec::new();
         // Model files with their object's matrix, for their cameras and lights.
         let mut models: Vec<(Model, Mat4)> = Vec::new();
         for (i, spec) in scene.objects.iter().enumerate() {
-            let (object, model) =
-                prepare_object(scene, i, spec, &mut cache, &mut materials, needs_bvh)?;
+            let (object, model) = prepare_object(
+                scene,
+                i,
+                spec,
+                &mut cache,
+                &mut textures,
+                &mut materials,
+                &mut notes,
+                needs_bvh,
+            )?;
             objects.push(object);
             if let Some(model) = model {
                 models.push((model, spec.transform.matrix()));
@@ -608,7 +738,13 @@ impl Prepared {
             match choose_camera(&cameras, wanted).map_err(|m| SceneError::input(origin, m))? {
                 Some(c) => (c.camera, format!("file: {}", c.name)),
                 None => (
-                    frame_bounds(&bounds, aspect, crate::CameraSpec::default().fov_y).to_camera(),
+                    frame_points(
+                        &bounds,
+                        objects.iter().flat_map(|o| o.positions.iter()),
+                        aspect,
+                        crate::CameraSpec::default().fov_y,
+                    )
+                    .to_camera(),
                     "automatic".to_owned(),
                 ),
             }
@@ -638,6 +774,18 @@ impl Prepared {
                             light,
                         });
                     }
+                }
+            }
+            if !lights.is_empty() {
+                let mut ls: Vec<Light> = lights.iter().map(|l| l.light).collect();
+                let k = expose_file_lights(&mut ls, &bounds);
+                for (info, l) in lights.iter_mut().zip(ls) {
+                    info.light = l;
+                }
+                if k != 1.0 {
+                    notes.push(format!(
+                        "file lights scaled by {k:.3e} (the brightest gives 1 at the model's centre)"
+                    ));
                 }
             }
             if lights.is_empty() {
@@ -679,6 +827,7 @@ impl Prepared {
             cameras,
             camera,
             camera_source,
+            notes,
         };
         let tracer = if needs_bvh {
             build_tracer(&objects, &lighting, &camera, &settings, path)

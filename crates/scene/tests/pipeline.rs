@@ -382,9 +382,10 @@ fn a_model_with_a_camera_and_lights_uses_them() {
     assert!((p.camera().fov_y_deg - 1f32.to_degrees()).abs() < 1e-4);
     assert_eq!(p.camera().near, 0.5);
     assert_eq!(info.lights.len(), 1, "{:?}", info.lights);
-    // The light travels along the node's -Z: head-on, Il = 2 (1, 0.5, 0.25).
+    // The light travels along the node's -Z: head-on, Il = 2 (1, 0.5, 0.25) lux, exposed by
+    // 1/2 so that its largest channel is 1.
     let c = Vec3::new(0.8, 0.4, 0.2);
-    let il = Vec3::new(2.0, 1.0, 0.5);
+    let il = Vec3::new(1.0, 0.5, 0.25);
     let image = p.render(&mut Renderer::new()).unwrap();
     assert_rgb(image.get(20, 20), c * 0.15 + il * (c + 0.04), 1e-4);
 
