@@ -29,14 +29,19 @@
 //! let i = lighting.shade(&material, Vec3::ZERO, Vec3::Z, eye);
 //! assert!((i.x - (0.6 * 0.3 + 0.3 + 0.2)).abs() < 1e-6);
 //! ```
+//!
+//! [`Lighting::shade_batch`] evaluates the same model at eight points at once (structure of
+//! arrays), for renderers that shade many points.
 
 use glam::Vec3;
 
+mod batch;
 mod error;
 mod light;
 mod material;
 mod model;
 
+pub use batch::{LANES, Lanes, PointBatch, pow_lanes};
 pub use error::LightingError;
 pub use light::{Attenuation, Incidence, Light};
 pub use material::Material;

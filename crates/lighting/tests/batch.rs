@@ -1,0 +1,112 @@
+//! `Lighting::shade_batch` against the scalar `Lighting::shade`, lane by lane.
+
+use glam::Vec3;
+use illum_lighting::{
+    Attenuation, LANES, Light, Lighting, Material, PointBatch, SpecularModel, pow_lanes,
+};
+use proptest::prelude::*;
+
+fn v3() -> impl Strategy<Value = Vec3> {
+    (-3.0f32..3.0, -3.0f32..3.0, -3.0f32..3.0).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+fn unit() -> impl Strategy<Value = Vec3> {
+    v3().prop_map(|v| v.normalize_or(Vec3::Z))
+}
+
+/// `want` as the scalar model with the tinted material and the renormalized normal.
+fn scalar(l: &Lighting, m: &Material, p: Vec3, n: Vec3, t: Vec3, eye: Vec3) -> Vec3 {
+    let m = Material {
+        ka: m.ka * t,
+        kd: m.kd * t,
+        ..*m
+    };
+    l.shade(&m, p, n.normalize_or_zero(), eye)
+}
+
+proptest! {
+    /// Every lane is the scalar model: to the last bit for non-integer exponents (libm powf in
+    /// both), within the stated `n 2^-24` relative error for integer ones (repeated squaring).
+    #[test]
+    fn lanes_match_the_scalar_model(
+        pts in prop::collection::vec((v3(), v3(), (0.0f32..1.0, 0.0f32..1.0, 0.0f32..1.0)), LANES),
+        mat in (0.0f32..1.0, 0.0f32..1.0, 0.0f32..1.0, 0u32..300, any::<bool>()),
+        light in (v3(), unit(), 0.0f32..3.0, 0.0f32..2.0, 0.5f32..1.0),
+        blinn in any::<bool>(),
+        eye in v3(),
+    ) {
+        let n = if mat.4 { mat.3 as f32 } else { mat.3 as f32 + 0.37 };
+        let lighting = Lighting {
+            ambient: Vec3::new(0.2, 0.3, 0.4),
+            lights: vec![
+                Light::point(light.0, Vec3::new(1.0, 0.9, 0.8))
+                    .with_attenuation(Attenuation { p: light.2, k: light.3 }),
+                Light::point(Vec3::new(1.0, 2.0, 3.0), Vec3::ONE)
+                    .with_attenuation(Attenuation { p: 2.0, k: 1.0 }),
+                Light::directional(light.1, Vec3::new(0.5, 0.6, 0.7)),
+                Light::spot(Vec3::new(0.0, 0.0, 4.0), Vec3::NEG_Z, Vec3::ONE, 60.0 * light.4, if mat.4 { 3.0 } else { 3.5 }),
+            ],
+            specular: if blinn { SpecularModel::Blinn } else { SpecularModel::Phong },
+        };
+        let m = Material::new(Vec3::new(mat.0, mat.1, 0.5), Vec3::splat(mat.1), Vec3::splat(mat.2), n);
+        let mut batch = PointBatch::default();
+        for (i, (p, nrm, t)) in pts.iter().enumerate() {
+            batch.set(i, *p, *nrm, Vec3::new(t.0, t.1, t.2));
+        }
+        let out = lighting.shade_batch(&m, &batch, eye);
+        for (i, (p, nrm, t)) in pts.iter().enumerate() {
+            let want = scalar(&lighting, &m, *p, *nrm, Vec3::new(t.0, t.1, t.2), eye);
+            let got = PointBatch::lane(&out, i);
+            if mat.4 {
+                let tol = want.abs() * (n.max(4.0) * 2.0 * f32::EPSILON) + Vec3::splat(1e-7);
+                prop_assert!((got - want).abs().cmple(tol).all(), "lane {}: {} vs {}", i, got, want);
+                prop_assert!((got - want).abs().cmple(want.abs() * 1e-4 + Vec3::splat(1e-7)).all());
+            } else {
+                prop_assert_eq!(got.to_array().map(f32::to_bits), want.to_array().map(f32::to_bits), "lane {}: {} vs {}", i, got, want);
+            }
+        }
+    }
+
+    /// Repeated squaring is within `n 2^-24` of libm's powf (relative).
+    #[test]
+    fn integer_powers_are_close_to_powf(x in 0.0f32..1.0, n in 0u32..=1024) {
+        let got = pow_lanes(&[x; LANES], n as f32)[3];
+        let want = x.powf(n as f32);
+        prop_assert!((got - want).abs() <= want * (n as f32 + 1.0) * f32::EPSILON + f32::MIN_POSITIVE, "{got} vs {want}");
+    }
+}
+
+#[test]
+fn powers_by_hand() {
+    let x = [0.5; LANES];
+    assert_eq!(pow_lanes(&x, 0.0), [1.0; LANES]);
+    assert_eq!(pow_lanes(&x, 1.0), [0.5; LANES]);
+    assert_eq!(pow_lanes(&x, 10.0), [1.0 / 1024.0; LANES]);
+    assert_eq!(pow_lanes(&[0.0; LANES], 3.0), [0.0; LANES]);
+    assert_eq!(pow_lanes(&[0.0; LANES], 0.0), [1.0; LANES]);
+    // Non-integer: libm.
+    assert_eq!(pow_lanes(&[0.25; LANES], 0.5)[0], 0.5);
+}
+
+#[test]
+fn head_on_lane_sums_the_three_terms() {
+    // Light and eye on the normal: N.L = N.H = 1, so I = Ka Ia + Il Kd + Il Ks in every lane.
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.5),
+        lights: vec![Light::point(Vec3::new(0.0, 0.0, 5.0), Vec3::ONE)],
+        specular: SpecularModel::Blinn,
+    };
+    let m = Material::grey(0.4, 0.3, 0.2, 40.0);
+    let mut batch = PointBatch::default();
+    for i in 0..LANES {
+        batch.set(i, Vec3::ZERO, Vec3::Z * (i + 1) as f32, Vec3::ONE);
+    }
+    let out = lighting.shade_batch(&m, &batch, Vec3::new(0.0, 0.0, 5.0));
+    for i in 0..LANES {
+        let c = PointBatch::lane(&out, i);
+        assert!(
+            (c - Vec3::splat(0.4 * 0.5 + 0.3 + 0.2)).abs().max_element() < 1e-6,
+            "{c}"
+        );
+    }
+}
