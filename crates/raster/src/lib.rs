@@ -18,8 +18,8 @@
 //!    Each sample keeps the nearest triangle and its perspective barycentrics (deferred).
 //! 4. **Lighting of what is drawn**: Gouraud lights each vertex of a drawn triangle once, flat
 //!    each drawn source polygon once (at its centroid with its face normal).
-//! 5. **Shading and resolve**: each visible sample is shaded once (Phong: eight at a time,
-//!    bit-identical to [`illum_lighting::Lighting::shade`]), or its Gouraud vertex colours are
+//! 5. **Shading and resolve**: each visible sample is shaded once (Phong: eight at a time
+//!    through [`illum_lighting::Lighting::shade_batch`]), or its Gouraud vertex colours are
 //!    interpolated, or its flat face colour looked up; samples are averaged per pixel,
 //!    uncovered samples counting as the background; alpha is the coverage.
 //!
@@ -66,7 +66,6 @@
 //! assert_eq!(centre[3], 1.0);
 //! ```
 
-mod batch;
 mod camera;
 mod clip;
 mod raster;

@@ -153,6 +153,53 @@ impl Edge {
     }
 }
 
+/// Triangles whose bounding box is at most this many fixed-point units a side (16 samples)
+/// take the edge-function path: no division per row, and every value fits in `i32`.
+const SMALL: i64 = 16 * SUB;
+
+/// An edge's function at the sample centres, `F(k, j) = f0 + (k - k0) fx + (j - j0) fy`,
+/// `F >= 0` on the inner side.
+///
+/// With the edge from `top` to `bot` (`top.y <= bot.y`),
+/// `E(X, Y) = (X - top.x) dy - (Y - top.y) dx` is `>= 0` exactly where `X >= x(Y)`, the
+/// edge's crossing of row `Y` (`dy > 0`), in exact integers. A left edge keeps `X >= x(Y)`
+/// (`F = E`), a right edge `X < x(Y)` (`F = -E - 1`): the same span `[Q, R)` and so the same
+/// samples as the scanline path. A horizontal edge bounds rows only, which the row range
+/// `[first_at(a.y), first_at(c.y))` already does (`F = 0`). Inside a convex triangle the
+/// third edge never excludes a sample of the span, so the three tests together are the span.
+#[derive(Clone, Copy, Debug)]
+struct EdgeFn {
+    f0: i32,
+    fx: i32,
+    fy: i32,
+}
+
+impl EdgeFn {
+    #[inline]
+    fn new(top: SetupVert, bot: SetupVert, left: bool, x0: i64, y0: i64) -> Self {
+        let dy = i64::from(bot.y) - i64::from(top.y);
+        if dy == 0 {
+            return Self {
+                f0: 0,
+                fx: 0,
+                fy: 0,
+            };
+        }
+        let dx = i64::from(bot.x) - i64::from(top.x);
+        let e = (x0 - i64::from(top.x)) * dy - (y0 - i64::from(top.y)) * dx;
+        let (f0, fx, fy) = if left {
+            (e, SUB * dy, -SUB * dx)
+        } else {
+            (-e - 1, -SUB * dy, SUB * dx)
+        };
+        Self {
+            f0: f0 as i32,
+            fx: fx as i32,
+            fy: fy as i32,
+        }
+    }
+}
+
 /// Scan-converts one triangle into the tile: the lecture's scanline algorithm with the
 /// attributes as plane equations, `A(x, y) = A_a + dA/dx (x - x_a) + dA/dy (y - y_a)`,
 /// evaluated at the first sample of each span (and every [`BLOCK`] columns) and then stepped
@@ -201,11 +248,57 @@ pub(crate) fn raster_triangle(
     let origin = a.a + dadx * ((kref as f32 + 0.5) - a.x as f32 * INV_SUB);
     let ay = a.y as f32 * INV_SUB;
 
+    let mid_right = orient > 0;
+    let w = tile.width();
+    let minx = a.x.min(b.x).min(c.x);
+    let maxx = a.x.max(b.x).max(c.x);
+    if i64::from(maxx) - i64::from(minx) <= SMALL && i64::from(c.y) - i64::from(a.y) <= SMALL {
+        let k0 = first_at(minx).max(tile.x0);
+        let k1 = (last_at(maxx) + 1).min(tile.x1);
+        if k0 >= k1 {
+            return 0;
+        }
+        // Edge functions `F >= 0` inside, oriented so that left edges include their samples
+        // and right edges exclude them (see `EdgeFn`); horizontal edges are left to the rows.
+        let x0 = SUB * i64::from(k0) + SUB / 2;
+        let y0 = SUB * i64::from(j0) + SUB / 2;
+        let edges = [
+            EdgeFn::new(a, c, mid_right, x0, y0),
+            EdgeFn::new(a, b, !mid_right, x0, y0),
+            EdgeFn::new(b, c, !mid_right, x0, y0),
+        ];
+        let mut covered = 0;
+        for j in j0..j1 {
+            let r = j - j0;
+            let f = edges.map(|e| e.f0 + r * e.fy);
+            let row = (j - tile.y0) as usize * w;
+            let row_origin = origin + dady * ((j as f32 + 0.5) - ay);
+            for k in k0..k1 {
+                let c = k - k0;
+                let inside =
+                    (f[0] + c * edges[0].fx) | (f[1] + c * edges[1].fx) | (f[2] + c * edges[2].fx);
+                if inside < 0 {
+                    continue;
+                }
+                let i = row + (k - tile.x0) as usize;
+                covered += 1;
+                if count {
+                    s.ids[i] += 1;
+                    continue;
+                }
+                let val = row_origin + dadx * (k - kref) as f32;
+                if val.x < s.zpq[i].x {
+                    s.zpq[i] = val;
+                    s.ids[i] = id;
+                }
+            }
+        }
+        return covered;
+    }
+
     let long = Edge::new(a.x, a.y, c.x, c.y);
     let upper = Edge::new(a.x, a.y, b.x, b.y);
     let lower = Edge::new(b.x, b.y, c.x, c.y);
-    let mid_right = orient > 0;
-    let w = tile.width();
     let mut covered = 0;
     for j in j0..j1 {
         let cl = long.col(j);

@@ -1,5 +1,7 @@
 //! The frame: geometry stage, setup and binning, tiles, deferred shading and resolve.
 
+mod shade;
+
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 
@@ -7,11 +9,10 @@ use glam::{Mat4, Vec3, Vec4};
 use illum_lighting::{Lighting, Material};
 use rayon::prelude::*;
 
-use crate::batch::{Batch, FastLights, LANES};
+use self::shade::{Pending, ShadeCache, shade_tile};
 use crate::clip::{ClipVert, ScreenVert, Viewport};
 use crate::raster::{
-    EMPTY, FORWARD, PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon,
-    raster_triangle,
+    PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon, raster_triangle,
 };
 use crate::{
     Camera, DrawMesh, FrameStats, Framebuffer, Interpolation, MAX_SAMPLE_EXTENT, MAX_SAMPLES,
@@ -143,8 +144,8 @@ struct Frame<'a, 'm> {
     vert_colors: &'a [Vec3],
     corner_colors: &'a [[Vec3; 3]],
     face_colors: &'a [Vec3],
-    /// The lights in batch form, when every light allows it and no visibility hook is given.
-    fast: Option<&'a FastLights>,
+    /// Whether samples may be shaded eight at a time (no visibility hook).
+    batch: bool,
     /// Gouraud: per vertex, set by the setup stage if a drawn triangle uses it.
     used: Option<&'a [AtomicU8]>,
     /// Flat: per face, set by the setup stage if a drawn primitive belongs to it.
@@ -169,7 +170,6 @@ pub struct Renderer {
     chunks: Vec<Chunk>,
     scratch: Vec<Mutex<TileScratch>>,
     counts: Vec<u32>,
-    fast: FastLights,
     used: Vec<AtomicU8>,
     face_used: Vec<AtomicU8>,
 }
@@ -278,7 +278,7 @@ impl Renderer {
             eye: camera.eye,
             vis,
         };
-        let fast_ok = vis.is_none() && self.fast.prepare(lighting);
+        let batch = vis.is_none();
         let mode = settings.shading;
 
         // Layout of the frame-wide buffers.
@@ -311,7 +311,6 @@ impl Renderer {
         // Geometry stage: each vertex transformed once (and lit once for Gouraud).
         self.verts.resize(nv, ScreenVert::CLIP);
         let gouraud = !count && mode == ShadingMode::Gouraud;
-        let fast = fast_ok.then_some(&self.fast);
         self.vert_colors
             .resize(if gouraud { nv } else { 0 }, Vec3::ZERO);
         if gouraud {
@@ -412,7 +411,7 @@ impl Renderer {
             vert_colors: &self.vert_colors,
             corner_colors: &self.corner_colors,
             face_colors: &self.face_colors,
-            fast: fast_ok.then_some(&self.fast),
+            batch,
             used: gouraud.then_some(&self.used[..]),
             face_used: flat.then_some(&self.face_used[..]),
         };
@@ -470,34 +469,35 @@ impl Renderer {
                         .enumerate()
                         .for_each(|(c, out)| {
                             let base = c * VERTEX_CHUNK;
-                            let mut batch = Batch::default();
-                            let mut lanes = [Vec3::ZERO; LANES];
-                            for i in 0..out.len() {
+                            let mut pending = Pending::default();
+                            let len = out.len();
+                            let mut put = |k: u32, c: Vec3| out[k as usize] = c;
+                            for i in 0..len {
                                 let v = base + i;
                                 if used[info.vert_base + v].load(Ordering::Relaxed) == 0 {
                                     continue;
                                 }
                                 let col = mesh.colors.map_or(Vec3::ONE, |c| c[v]);
-                                let m = tinted(material, col);
                                 let (p, n) = (mesh.positions[v], mesh.normals[v]);
-                                let Some(fast) = fast else {
-                                    out[i] = shader.shade(&m, p, n.normalize_or_zero());
+                                if !batch {
+                                    let c = shader.shade(
+                                        &tinted(material, col),
+                                        p,
+                                        n.normalize_or_zero(),
+                                    );
+                                    put(i as u32, c);
                                     continue;
-                                };
-                                if batch.push(i as u32, &m, p, n) {
-                                    batch.shade(fast, shader.eye, &mut lanes);
-                                    for (&k, &c) in batch.slot.iter().zip(&lanes) {
-                                        out[k as usize] = c;
-                                    }
                                 }
+                                pending.push(
+                                    lighting,
+                                    shader.eye,
+                                    (0, m),
+                                    material,
+                                    (i as u32, p, n, col),
+                                    &mut put,
+                                );
                             }
-                            if let (Some(fast), len @ 1..) = (fast, batch.len) {
-                                let slots = batch.slot;
-                                batch.shade(fast, shader.eye, &mut lanes);
-                                for (&k, &c) in slots[..len].iter().zip(&lanes) {
-                                    out[k as usize] = c;
-                                }
-                            }
+                            pending.flush(lighting, shader.eye, &mut put);
                         });
                 }
             }
@@ -514,7 +514,7 @@ impl Renderer {
             vert_colors: &self.vert_colors,
             corner_colors: &self.corner_colors,
             face_colors: &self.face_colors,
-            fast: fast_ok.then_some(&self.fast),
+            batch,
             used: None,
             face_used: None,
         };
@@ -567,7 +567,7 @@ impl Renderer {
                     for tx in 0..grid.ntx {
                         let tile = grid.tile(tx, ty);
                         n += raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, false);
-                        n += resolve_tile(&mut guard, &frame, &tile, out, width, s, bg, &mut cache);
+                        n += shade_tile(&mut guard, &frame, &tile, out, width, s, bg, &mut cache);
                     }
                     shaded.fetch_add(n, Ordering::Relaxed);
                 });
@@ -1210,186 +1210,4 @@ fn polygon_into_tile(
             }
         }
     })
-}
-
-/// The source triangle of the last deferred sample, fetched once for the samples that follow.
-#[derive(Default)]
-struct ShadeCache {
-    id: u32,
-    valid: bool,
-    p: [Vec3; 3],
-    n: [Vec3; 3],
-    c: [Vec3; 3],
-    material: Material,
-    /// Whether the mesh has vertex colours (without them the material is used as it is).
-    tinted: bool,
-    flat: Vec3,
-}
-
-impl ShadeCache {
-    fn load(&mut self, f: &Frame<'_, '_>, id: u32) {
-        let m = f.info.partition_point(|i| i.prim_base <= id) - 1;
-        let (mesh, info) = (&f.meshes[m], f.info[m]);
-        let t = (id - info.prim_base) as usize;
-        let Primitives::Triangles {
-            triangles,
-            source_face,
-        } = mesh.primitives
-        else {
-            unreachable!("deferred samples come from triangles");
-        };
-        let tri = triangles[t];
-        match f.settings.shading {
-            ShadingMode::Flat => {
-                self.flat = f.face_colors[info.face_base + source_face[t] as usize];
-            }
-            ShadingMode::Gouraud => {
-                self.c = match info.corner_base {
-                    Some(base) => f.corner_colors[base + t],
-                    None => tri.map(|v| f.vert_colors[info.vert_base + v as usize]),
-                };
-            }
-            ShadingMode::Phong => {
-                self.p = tri.map(|v| mesh.positions[v as usize]);
-                self.n = tri.map(|v| mesh.normals[v as usize]);
-                self.tinted = mesh.colors.is_some();
-                if let Some(colors) = mesh.colors {
-                    self.c = tri.map(|v| colors[v as usize]);
-                }
-                self.material = match info.uniform {
-                    Some(m) => mesh.materials[m as usize],
-                    None => *material_of(mesh, source_face[t] as usize),
-                };
-            }
-        }
-        self.id = id;
-        self.valid = true;
-    }
-
-    /// The barycentrics of a sample: `b1 = (b1/w) / (1/w)`, `b2` likewise, `b0 = 1 - b1 - b2`.
-    #[inline]
-    fn weights(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (f32, f32, f32) {
-        if !self.valid || self.id != id {
-            self.load(f, id);
-        }
-        let inv_q = 1.0 / a.w;
-        let (b1, b2) = (a.y * inv_q, a.z * inv_q);
-        (1.0 - b1 - b2, b1, b2)
-    }
-
-    /// Phong's interpolated point: `p = sum b_i p_i`, `N = normalize(sum b_i N_i)`, and the
-    /// material tinted by `c = sum b_i c_i`.
-    #[inline]
-    fn phong_point(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (Material, Vec3, Vec3) {
-        let (m, p, n) = self.phong_point_raw(f, id, a);
-        (m, p, n.normalize_or_zero())
-    }
-
-    /// As [`ShadeCache::phong_point`] with the normal not yet renormalized (the batch does it).
-    #[inline]
-    fn phong_point_raw(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (Material, Vec3, Vec3) {
-        let (b0, b1, b2) = self.weights(f, id, a);
-        let p = self.p[0] * b0 + self.p[1] * b1 + self.p[2] * b2;
-        let n = self.n[0] * b0 + self.n[1] * b1 + self.n[2] * b2;
-        if !self.tinted {
-            return (self.material, p, n);
-        }
-        let c = self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2;
-        (tinted(&self.material, c), p, n)
-    }
-
-    /// Pass 2 for one sample: the shading mode's colour from the interpolated attributes.
-    #[inline]
-    fn shade(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> Vec3 {
-        match f.settings.shading {
-            ShadingMode::Flat => {
-                self.weights(f, id, a);
-                self.flat
-            }
-            ShadingMode::Gouraud => {
-                let (b0, b1, b2) = self.weights(f, id, a);
-                self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2
-            }
-            ShadingMode::Phong => {
-                let (m, p, n) = self.phong_point(f, id, a);
-                f.shader.shade(&m, p, n)
-            }
-        }
-    }
-}
-
-/// Pass 2 and resolve of one tile into its band of the framebuffer: each visible sample is
-/// shaded once (Phong in batches of [`LANES`]), then each pixel is the mean of its S x S
-/// samples (uncovered ones count as the background), alpha the covered fraction.
-/// Returns the number of samples shaded.
-fn resolve_tile(
-    s: &mut TileScratch,
-    f: &Frame<'_, '_>,
-    tile: &Tile,
-    out: &mut [[f32; 4]],
-    width: usize,
-    ss: usize,
-    bg: Vec3,
-    cache: &mut ShadeCache,
-) -> usize {
-    let n = tile.len();
-    s.color.clear();
-    s.color.resize(n, Vec3::ZERO);
-    let mut shaded = 0;
-    let batched = f.fast.filter(|_| f.settings.shading == ShadingMode::Phong);
-    let mut batch = Batch::default();
-    let mut lanes = [Vec3::ZERO; LANES];
-    let eye = f.shader.eye;
-    for k in 0..n {
-        let id = s.ids[k];
-        let zpq = s.zpq[k];
-        match id {
-            EMPTY => {}
-            FORWARD => s.color[k] = Vec3::new(zpq.y, zpq.z, zpq.w),
-            _ => {
-                shaded += 1;
-                let Some(fast) = batched else {
-                    s.color[k] = cache.shade(f, id, zpq);
-                    continue;
-                };
-                let (m, p, nrm) = cache.phong_point_raw(f, id, zpq);
-                if batch.push(k as u32, &m, p, nrm) {
-                    batch.shade(fast, eye, &mut lanes);
-                    for (&slot, &c) in batch.slot.iter().zip(&lanes) {
-                        s.color[slot as usize] = c;
-                    }
-                }
-            }
-        }
-    }
-    if let (Some(fast), len @ 1..) = (batched, batch.len) {
-        batch.shade(fast, eye, &mut lanes);
-        for (&slot, &c) in batch.slot[..len].iter().zip(&lanes) {
-            s.color[slot as usize] = c;
-        }
-    }
-    let tw = tile.width();
-    let px0 = tile.x0 as usize / ss;
-    let px1 = tile.x1 as usize / ss;
-    let rows = (tile.y1 - tile.y0) as usize / ss;
-    let inv = 1.0 / (ss * ss) as f32;
-    for py in 0..rows {
-        for px in px0..px1 {
-            let mut sum = Vec3::ZERO;
-            let mut covered = 0u32;
-            for sy in 0..ss {
-                let base = (py * ss + sy) * tw + (px - px0) * ss;
-                for k in base..base + ss {
-                    if s.ids[k] != EMPTY {
-                        sum += s.color[k];
-                        covered += 1;
-                    }
-                }
-            }
-            let n_bg = (ss * ss) as u32 - covered;
-            let c = (sum + bg * n_bg as f32) * inv;
-            out[py * width + px] = [c.x, c.y, c.z, covered as f32 * inv];
-        }
-    }
-    shaded
 }

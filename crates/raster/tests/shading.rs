@@ -561,7 +561,7 @@ fn errors_name_the_problem() {
     for st in [
         Settings { width: 0, ..s },
         Settings { samples: 0, ..s },
-        Settings { height: 20000, ..s },
+        Settings { height: 40000, ..s },
     ] {
         assert!(matches!(
             r.render(&camera, &lighting, &[], &st),
