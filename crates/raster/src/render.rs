@@ -25,6 +25,10 @@ const CLIPPED_BIT: u32 = 1 << 31;
 const VERTEX_CHUNK: usize = 4096;
 /// Default tile size in pixels at one sample per pixel.
 const DEFAULT_TILE: u32 = 64;
+/// Largest shaded value per channel: `f32::MAX / 1024`, so that the sum of the at most
+/// `16 x 16` samples of a pixel (plus the background) stays finite. Found by fuzzing: a huge,
+/// unnormalized face normal gave 1e38 per sample and an infinite pixel.
+const MAX_RADIANCE: f32 = f32::MAX / 1024.0;
 
 /// Where a mesh's data sits in the frame-wide buffers.
 #[allow(clippy::struct_field_names)]
@@ -103,7 +107,8 @@ struct Shader<'a> {
 
 impl Shader<'_> {
     /// `I = Ka Ia + sum_l att_l spot_l Il (Kd max(N.L,0) + Ks spec)`; a non-finite result (from
-    /// non-finite input) becomes black, so NaN never reaches the framebuffer.
+    /// non-finite input) becomes black, so NaN never reaches the framebuffer, and a finite one
+    /// is capped at [`MAX_RADIANCE`] so that the resolve's sum of S x S samples cannot overflow.
     #[inline]
     fn shade(&self, m: &Material, p: Vec3, n: Vec3) -> Vec3 {
         let c = match self.vis {
@@ -112,7 +117,11 @@ impl Shader<'_> {
                 .lighting
                 .shade_visible(m, p, n, self.eye, |i, inc| v.visible(p, n, i, inc)),
         };
-        if c.is_finite() { c } else { Vec3::ZERO }
+        if c.is_finite() {
+            c.min(Vec3::splat(MAX_RADIANCE))
+        } else {
+            Vec3::ZERO
+        }
     }
 }
 
@@ -451,7 +460,8 @@ impl Renderer {
                     *o = shader.shade(
                         &tinted(material_of(mesh, f), tint),
                         mesh.face_centroids[f],
-                        mesh.face_normals[f],
+                        // Like vertex normals: unit, or zero (ambient only) when degenerate.
+                        mesh.face_normals[f].normalize_or_zero(),
                     );
                 });
             }

@@ -188,3 +188,67 @@ proptest! {
         }
     }
 }
+
+/// Found by `cargo fuzz run raster`: flat-shaded polygons with a NaN vertex, huge and denormal
+/// face normals and a light almost at the origin gave infinite pixels.
+#[test]
+fn fuzz_flat_polygons_with_hostile_normals_stay_finite() {
+    let f = f32::from_bits;
+    let positions = vec![
+        Vec3::new(-1.0, -1.007_812_5, 1.504_632_8e-36),
+        Vec3::new(f32::NAN, -1.007_812_4, -1.007_812_5),
+        Vec3::new(2.0, f(0x0007_0000), 0.0),
+        Vec3::new(0.0, 0.0, -0.0),
+        Vec3::new(f(0x3f), 7.450_580_6e-9, -107_062_768.0),
+    ];
+    let normals = vec![
+        Vec3::new(-131_072.95, 1.701_632_9e38, 0.0),
+        Vec3::new(f(0x3f80), -8.002_044_4e30, -4.789_147_8e30),
+        Vec3::new(f(0x4940), 2.369_355_8e-38, f(0x100)),
+        Vec3::new(0.0, f(0x80), 1.0),
+        Vec3::new(0.0, 45.000_668, f(0x0004_2942)),
+    ];
+    let mut geo = Geo::polygons(
+        positions.clone(),
+        &[vec![2, 0, 4], vec![0, 0, 4, 2], vec![3, 0, 1, 4, 2]],
+        Material::grey(0.2, 0.6, 0.3, 20.0),
+    );
+    geo.materials.push(Material::grey(0.1, 0.8, 0.0, 1.0));
+    geo.face_materials = vec![0, 1, 0];
+    geo.normals = normals.clone();
+    geo.face_normals = normals[..3].to_vec();
+    geo.face_centroids = positions[..3].to_vec();
+    let camera = Camera {
+        eye: Vec3::new(2.350_988_7e-38, 0.0, 3.0),
+        target: Vec3::ZERO,
+        up: Vec3::X,
+        fov_y_deg: 32.0,
+        near: 0.1,
+        far: 100.091_8,
+    };
+    let light = Vec3::splat(1.758_649_8e-38).with_z(0.0);
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.3),
+        lights: vec![
+            Light::point(light, Vec3::ONE),
+            Light::directional(Vec3::new(-1.0, -1.0, -1.0), Vec3::splat(0.5)),
+        ],
+        ..Lighting::default()
+    };
+    let settings = Settings {
+        width: 16,
+        height: 4,
+        samples: 4,
+        shading: ShadingMode::Flat,
+        background: Vec3::new(0.1, 0.2, 0.3),
+        cull_backfaces: false,
+        ..Settings::default()
+    };
+    let mut r = Renderer::new();
+    let frame = r
+        .render(&camera, &lighting, &[geo.mesh()], &settings)
+        .unwrap();
+    for p in frame.pixels() {
+        assert!(p.iter().all(|v| v.is_finite()), "{p:?}");
+    }
+}
