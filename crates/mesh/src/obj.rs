@@ -30,6 +30,9 @@ pub fn load_obj(path: &Path, options: &LoadOptions) -> Result<Model, MeshError> 
     };
     // MTL files that exist but do not parse (missing ones are not an error).
     let bad_mtl: std::cell::RefCell<Vec<PathBuf>> = std::cell::RefCell::new(Vec::new());
+    // An MTL colour with fewer than three numbers: (file, 1-based line, message).
+    let short_mtl: std::cell::RefCell<Option<(PathBuf, usize, String)>> =
+        std::cell::RefCell::new(None);
     let result = tobj::load_obj_buf(&mut Cursor::new(&bytes), &tobj_options, |mtl| {
         let full = dir.join(mtl);
         // `mtllib /dev/zero` must not read forever: only regular files are libraries.
@@ -37,12 +40,27 @@ pub fn load_obj(path: &Path, options: &LoadOptions) -> Result<Model, MeshError> 
             return Err(tobj::LoadError::OpenFileFailed);
         }
         match std::fs::read(&full) {
-            Ok(data) => tobj::load_mtl_buf(&mut Cursor::new(data)).inspect_err(|_| {
-                bad_mtl.borrow_mut().push(full.clone());
-            }),
+            Ok(data) => {
+                if let Some((line, message)) = short_colour(&data) {
+                    short_mtl
+                        .borrow_mut()
+                        .get_or_insert((full.clone(), line, message));
+                    return Err(tobj::LoadError::MaterialParseError);
+                }
+                tobj::load_mtl_buf(&mut Cursor::new(data)).inspect_err(|_| {
+                    bad_mtl.borrow_mut().push(full.clone());
+                })
+            }
             Err(_) => Err(tobj::LoadError::OpenFileFailed),
         }
     });
+    if let Some((file, line, message)) = short_mtl.into_inner() {
+        return Err(MeshError::Obj {
+            path: file,
+            line: Some(line),
+            message,
+        });
+    }
     let (models, materials) = result.map_err(|e| obj_error(path, &bytes, e))?;
     let mut notes = Vec::new();
     let tobj_materials = match materials {
@@ -339,6 +357,25 @@ fn find_bad_index(text: &str) -> Option<(usize, String)> {
                 face += 1;
             }
             _ => {}
+        }
+    }
+    None
+}
+
+/// The first `Ka`, `Kd`, `Ks` or `Ke` line of an MTL file with fewer than three values, as
+/// (1-based line, message).
+///
+/// tobj 4.0 unwraps the three-element conversion of these colours and panics on `Kd 0.8 0.1`
+/// (found by fuzzing), so they are checked before the file is handed to it.
+fn short_colour(mtl: &[u8]) -> Option<(usize, String)> {
+    for (i, line) in mtl.split(|&b| b == b'\n').enumerate() {
+        let text = String::from_utf8_lossy(line);
+        let mut words = text.split_whitespace();
+        if let Some(key @ ("Ka" | "Kd" | "Ks" | "Ke")) = words.next() {
+            let n = words.take(3).count();
+            if n < 3 {
+                return Some((i + 1, format!("{key} needs 3 values (r g b), found {n}")));
+            }
         }
     }
     None

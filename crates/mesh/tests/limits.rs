@@ -263,3 +263,45 @@ fn mtllib_naming_a_device_is_a_missing_library() {
         m.notes
     );
 }
+
+#[test]
+fn mtl_colour_with_two_values_is_an_error_at_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "a.mtl", b"newmtl red\nKa 0.1 0 0\nKd 0.8 0.1\n");
+    let p = write(
+        dir.path(),
+        "m.obj",
+        b"mtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n",
+    );
+    let e = load_obj(&p, &LoadOptions::default()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "{}:3: Kd needs 3 values (r g b), found 2",
+            dir.path().join("a.mtl").display()
+        )
+    );
+}
+
+/// Found by `cargo fuzz run obj` (input: the OBJ, a line `#MTL`, then `a.mtl`): tobj panicked
+/// on `Kd 0.8 0.1` (it unwraps a conversion to three values).
+#[test]
+fn fuzz_mtl_short_colour_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let bytes = include_bytes!("data/fuzz-mtl-short-colour.objmtl");
+    let at = bytes.windows(6).position(|w| w == b"\n#MTL\n").unwrap();
+    write(dir.path(), "a.mtl", &bytes[at + 6..]);
+    let p = write(dir.path(), "m.obj", &bytes[..=at]);
+    let e = load_obj(&p, &LoadOptions::default()).unwrap_err();
+    let MeshError::Obj {
+        path,
+        line,
+        message,
+    } = &e
+    else {
+        panic!("expected an OBJ/MTL error, got {e:?}")
+    };
+    assert_eq!(path, &dir.path().join("a.mtl"));
+    assert_eq!(*line, Some(3));
+    assert_eq!(message, "Kd needs 3 values (r g b), found 2");
+}
