@@ -1,10 +1,17 @@
-//! A ~1,000,000-triangle sphere at 1920 x 1080, Phong and Gouraud, one point light, culling on.
+//! A ~1,000,000-triangle sphere at 1920 x 1080, Phong and Gouraud, one point light, culling on:
+//! the whole frame (`sphere_998k_1080p`), then each stage of it (`stages`: geometry, binning,
+//! raster, shading, as timed by `Renderer::stage_times`; raster and shading are thread-summed
+//! busy times of the tile passes).
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
 use illum_lighting::{Light, Lighting, Material, SpecularModel};
-use illum_raster::{Camera, DrawMesh, Primitives, Renderer, Settings, ShadingMode};
+use illum_raster::{Camera, DrawMesh, Primitives, Renderer, Settings, ShadingMode, StageTimes};
+use std::time::Duration;
+
+/// Picks one stage's time.
+type Pick = fn(&StageTimes) -> Duration;
 
 /// UV sphere of radius 1: `segments` around, `segments / 2` rings, outward counter-clockwise.
 fn uv_sphere(segments: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
@@ -107,6 +114,39 @@ fn bench(c: &mut Criterion) {
                     .map(|f| f.pixels()[0][3])
             });
         });
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("stages");
+    group.sample_size(10);
+    let stages: [(&str, Pick); 4] = [
+        ("geometry", |t| t.geometry),
+        ("binning", |t| t.binning),
+        ("raster", |t| t.raster_busy),
+        ("shading", |t| t.shading_busy),
+    ];
+    for (mode, shading) in [
+        ("phong", ShadingMode::Phong),
+        ("gouraud", ShadingMode::Gouraud),
+    ] {
+        let settings = Settings {
+            width: 1920,
+            height: 1080,
+            shading,
+            ..Settings::default()
+        };
+        for (stage, pick) in stages {
+            group.bench_function(format!("{mode}/{stage}"), |b| {
+                b.iter_custom(|iters| {
+                    let mut total = Duration::ZERO;
+                    for _ in 0..iters {
+                        let _ = renderer.render(&camera, &lighting, &[mesh], &settings);
+                        total += pick(&renderer.stage_times());
+                    }
+                    total
+                });
+            });
+        }
     }
     group.finish();
 }

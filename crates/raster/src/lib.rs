@@ -168,6 +168,20 @@ pub struct DrawMesh<'a> {
     pub materials: &'a [Material],
 }
 
+/// The texturing of one [`DrawMesh`], for [`Renderer::render_textured`].
+///
+/// Texture coordinates follow glTF: `(0, 0)` is the top-left corner of the image.
+#[derive(Clone, Copy, Debug)]
+pub struct Surface<'a> {
+    /// Texture coordinates, one per position.
+    pub uvs: &'a [glam::Vec2],
+    /// The diffuse texture of each material (indexed as `materials`); `None`: untextured.
+    pub textures: &'a [Option<&'a Texture>],
+    /// Per material: samples whose texture alpha is below this are discarded before the depth
+    /// test (0, or a material without a texture: nothing is discarded).
+    pub alpha_cutoff: &'a [f32],
+}
+
 /// What to scan-convert.
 ///
 /// Triangles are the fast path, each naming its source polygon; whole polygons (convex or
@@ -256,6 +270,27 @@ pub struct FrameStats {
     pub triangles_drawn: usize,
     /// Samples whose colour was computed (deferred: once per visible sample).
     pub samples_shaded: usize,
+}
+
+/// Where a frame's time went (for benchmarks and profiling).
+///
+/// `geometry`, `binning`, `lighting` and `tiles` are wall-clock times of the stages, one after
+/// the other; within `tiles`, `raster_busy` and `shading_busy` are summed over the threads
+/// (pass 1, scan conversion, and pass 2, shading and resolve, of every tile).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StageTimes {
+    /// Vertex transform and snap (and per-corner lighting of multi-material Gouraud meshes).
+    pub geometry: std::time::Duration,
+    /// Culling, clipping, setup and binning of the primitives into tiles.
+    pub binning: std::time::Duration,
+    /// Gouraud vertex and flat face lighting of what is drawn.
+    pub lighting: std::time::Duration,
+    /// The tiles: scan conversion, shading and resolve, in parallel.
+    pub tiles: std::time::Duration,
+    /// Pass 1 of all tiles, summed over the threads.
+    pub raster_busy: std::time::Duration,
+    /// Pass 2 and resolve of all tiles, summed over the threads.
+    pub shading_busy: std::time::Duration,
 }
 
 /// What can be wrong with a frame's input.

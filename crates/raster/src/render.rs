@@ -3,7 +3,8 @@
 mod shade;
 
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU8, AtomicU64, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
 
 use glam::{Mat4, Vec3, Vec4};
 use illum_lighting::{Lighting, Material};
@@ -16,7 +17,7 @@ use crate::raster::{
 };
 use crate::{
     Camera, DrawMesh, FrameStats, Framebuffer, Interpolation, MAX_SAMPLE_EXTENT, MAX_SAMPLES,
-    MAX_SIZE, Primitives, RasterError, Settings, ShadingMode, Visibility,
+    MAX_SIZE, Primitives, RasterError, Settings, ShadingMode, StageTimes, Visibility,
 };
 
 /// Bin entries with this bit set name a clipped sub-triangle of the chunk, not a source triangle.
@@ -159,6 +160,8 @@ struct Frame<'a, 'm> {
     used: Option<&'a [AtomicU8]>,
     /// Flat: per face, set by the setup stage if a drawn primitive belongs to it.
     face_used: Option<&'a [AtomicU8]>,
+    /// Texturing per mesh (empty: none).
+    surfaces: &'a [Option<crate::Surface<'m>>],
 }
 
 /// Reusable renderer: keeps its buffers across frames (no allocation per frame once warm).
@@ -169,6 +172,7 @@ struct Frame<'a, 'm> {
 pub struct Renderer {
     frame: Framebuffer,
     stats: FrameStats,
+    times: StageTimes,
     tile_px: Option<(u32, u32)>,
     info: Vec<MeshInfo>,
     verts: Vec<ScreenVert>,
@@ -204,7 +208,7 @@ impl Renderer {
         meshes: &[DrawMesh<'_>],
         settings: &Settings,
     ) -> Result<&Framebuffer, RasterError> {
-        self.run(camera, lighting, meshes, settings, None, false)?;
+        self.run(camera, lighting, meshes, &[], settings, None, false)?;
         Ok(&self.frame)
     }
 
@@ -217,7 +221,41 @@ impl Renderer {
         settings: &Settings,
         visibility: &dyn Visibility,
     ) -> Result<&Framebuffer, RasterError> {
-        self.run(camera, lighting, meshes, settings, Some(visibility), false)?;
+        self.run(
+            camera,
+            lighting,
+            meshes,
+            &[],
+            settings,
+            Some(visibility),
+            false,
+        )?;
+        Ok(&self.frame)
+    }
+
+    /// Renders one frame with textures: `surfaces[m]` textures mesh `m` (empty, or one entry
+    /// per mesh), and `visibility`, when given, decides which lights each shaded point sees.
+    ///
+    /// A textured material's `Ka` and `Kd` are multiplied per sample by the texture's linear
+    /// RGB at the perspective-correct `uv`, filtered trilinearly from the exact screen-space
+    /// derivatives of `uv`. Phong samples the texture per sample; Gouraud lights each corner
+    /// twice, ambient + diffuse (`Ks = 0`) and specular (`Ka = Kd = 0`), and a sample is
+    /// `T (A + D) + S` with both parts interpolated; flat multiplies the polygon's colour by
+    /// `T`. Samples of a material with an alpha cutoff whose texture alpha is below it are
+    /// discarded before the depth test. Whole polygons ([`Primitives::Polygons`]) are drawn
+    /// untextured.
+    pub fn render_textured(
+        &mut self,
+        camera: &Camera,
+        lighting: &Lighting,
+        meshes: &[DrawMesh<'_>],
+        surfaces: &[Option<crate::Surface<'_>>],
+        settings: &Settings,
+        visibility: Option<&dyn Visibility>,
+    ) -> Result<&Framebuffer, RasterError> {
+        self.run(
+            camera, lighting, meshes, surfaces, settings, visibility, false,
+        )?;
         Ok(&self.frame)
     }
 
@@ -231,7 +269,7 @@ impl Renderer {
         settings: &Settings,
     ) -> Result<&[u32], RasterError> {
         let lighting = Lighting::default();
-        self.run(camera, &lighting, meshes, settings, None, true)?;
+        self.run(camera, &lighting, meshes, &[], settings, None, true)?;
         Ok(&self.counts)
     }
 
@@ -239,6 +277,12 @@ impl Renderer {
     #[must_use]
     pub fn stats(&self) -> FrameStats {
         self.stats
+    }
+
+    /// Where the last frame's time went, stage by stage.
+    #[must_use]
+    pub fn stage_times(&self) -> StageTimes {
+        self.times
     }
 
     /// The last frame.
@@ -249,27 +293,33 @@ impl Renderer {
 
     /// Runs the frame on a worker of the current rayon pool, so that the parallel stages do
     /// not each pay for waking the pool from outside.
-    fn run(
+    #[allow(clippy::too_many_arguments)]
+    fn run<'m>(
         &mut self,
         camera: &Camera,
         lighting: &Lighting,
-        meshes: &[DrawMesh<'_>],
+        meshes: &[DrawMesh<'m>],
+        surfaces: &[Option<crate::Surface<'m>>],
         settings: &Settings,
         vis: Option<&dyn Visibility>,
         count: bool,
     ) -> Result<(), RasterError> {
         if rayon::current_thread_index().is_some() {
-            self.run_frame(camera, lighting, meshes, settings, vis, count)
+            self.run_frame(camera, lighting, meshes, surfaces, settings, vis, count)
         } else {
-            rayon::scope(|_| self.run_frame(camera, lighting, meshes, settings, vis, count))
+            rayon::scope(|_| {
+                self.run_frame(camera, lighting, meshes, surfaces, settings, vis, count)
+            })
         }
     }
 
-    fn run_frame(
+    #[allow(clippy::too_many_arguments)]
+    fn run_frame<'m>(
         &mut self,
         camera: &Camera,
         lighting: &Lighting,
-        meshes: &[DrawMesh<'_>],
+        meshes: &[DrawMesh<'m>],
+        surfaces: &[Option<crate::Surface<'m>>],
         settings: &Settings,
         vis: Option<&dyn Visibility>,
         count: bool,
@@ -278,6 +328,7 @@ impl Renderer {
         lighting.validate().map_err(RasterError::Lighting)?;
         let grid = self.grid(settings)?;
         let prims = validate_meshes(meshes)?;
+        validate_surfaces(meshes, surfaces)?;
 
         let aspect = settings.width as f32 / settings.height as f32;
         let vp = camera.view_projection(aspect);
@@ -317,6 +368,7 @@ impl Renderer {
         }
         debug_assert_eq!(np, prims);
 
+        let t_start = Instant::now();
         // Geometry stage: each vertex transformed once (and lit once for Gouraud).
         self.verts.resize(nv, ScreenVert::CLIP);
         let gouraud = !count && mode == ShadingMode::Gouraud;
@@ -386,6 +438,7 @@ impl Renderer {
             });
         }
 
+        let t_geometry = Instant::now();
         // Setup and binning, in chunks of primitives.
         let threads = rayon::current_num_threads().max(1);
         let per_chunk = (prims / (threads * 4)).clamp(4096, 65536);
@@ -423,6 +476,7 @@ impl Renderer {
             batch,
             used: gouraud.then_some(&self.used[..]),
             face_used: flat.then_some(&self.face_used[..]),
+            surfaces,
         };
         let chunks = &mut self.chunks[..jobs];
         chunks.par_iter_mut().for_each(|ch| setup_chunk(ch, &frame));
@@ -434,6 +488,7 @@ impl Renderer {
             drawn += ch.drawn;
         }
 
+        let t_binning = Instant::now();
         // Flat: one colour per drawn source polygon, at its centroid with its face normal.
         self.face_colors.resize(
             if !count && mode == ShadingMode::Flat {
@@ -527,9 +582,13 @@ impl Renderer {
             batch,
             used: None,
             face_used: None,
+            surfaces,
         };
         let chunks = &self.chunks[..jobs];
 
+        let t_lighting = Instant::now();
+        let raster_ns = AtomicU64::new(0);
+        let shade_ns = AtomicU64::new(0);
         // Tiles: bands of tile rows in parallel, tiles of a band in order.
         if self.scratch.len() < threads {
             self.scratch
@@ -574,12 +633,20 @@ impl Renderer {
                     let mut guard = lock(scratch);
                     let mut cache = ShadeCache::default();
                     let mut n = 0;
+                    let (mut r_ns, mut s_ns) = (0u64, 0u64);
                     for tx in 0..grid.ntx {
                         let tile = grid.tile(tx, ty);
+                        let t0 = Instant::now();
                         n += raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, false);
+                        let t1 = Instant::now();
                         n += shade_tile(&mut guard, &frame, &tile, out, width, s, bg, &mut cache);
+                        let t2 = Instant::now();
+                        r_ns += (t1 - t0).as_nanos() as u64;
+                        s_ns += (t2 - t1).as_nanos() as u64;
                     }
                     shaded.fetch_add(n, Ordering::Relaxed);
+                    raster_ns.fetch_add(r_ns, Ordering::Relaxed);
+                    shade_ns.fetch_add(s_ns, Ordering::Relaxed);
                 });
         }
         // Every write path (spans, polygons, resolve) replaces non-finite colours: check it.
@@ -587,6 +654,16 @@ impl Renderer {
             count || self.frame.pixels.iter().flatten().all(|v| v.is_finite()),
             "a non-finite value reached the framebuffer"
         );
+        let t_end = Instant::now();
+        let busy = |ns: &AtomicU64| Duration::from_nanos(ns.load(Ordering::Relaxed));
+        self.times = StageTimes {
+            geometry: t_geometry - t_start,
+            binning: t_binning - t_geometry,
+            lighting: t_lighting - t_binning,
+            tiles: t_end - t_lighting,
+            raster_busy: busy(&raster_ns),
+            shading_busy: busy(&shade_ns),
+        };
         self.stats = FrameStats {
             triangles_in: prims,
             triangles_drawn: drawn,
@@ -1106,6 +1183,86 @@ fn setup_polygons(
     Ok(())
 }
 
+/// Each surface matches its mesh: one uv per position, one texture and cutoff per material.
+fn validate_surfaces(
+    meshes: &[DrawMesh<'_>],
+    surfaces: &[Option<crate::Surface<'_>>],
+) -> Result<(), RasterError> {
+    let len = |mesh, what, expected, found| {
+        if expected == found {
+            Ok(())
+        } else {
+            Err(RasterError::Length {
+                mesh,
+                what,
+                expected,
+                found,
+            })
+        }
+    };
+    if !surfaces.is_empty() {
+        len(0, "surfaces", meshes.len(), surfaces.len())?;
+    }
+    for (m, (mesh, s)) in meshes.iter().zip(surfaces).enumerate() {
+        if let Some(s) = s {
+            len(m, "uvs", mesh.positions.len(), s.uvs.len())?;
+            len(m, "textures", mesh.materials.len(), s.textures.len())?;
+            len(
+                m,
+                "alpha_cutoff",
+                mesh.materials.len(),
+                s.alpha_cutoff.len(),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// Scan-converts triangle `id` of mesh `m`, whose surface has alpha cutoffs: where its
+/// material has a texture and a cutoff, a sample is kept only if the texture's alpha there
+/// (filtered as for shading) is at least the cutoff.
+#[allow(clippy::too_many_arguments)]
+fn raster_masked(
+    s: &mut TileScratch,
+    f: &Frame<'_, '_>,
+    tile: &Tile,
+    v: &[SetupVert; 3],
+    id: u32,
+    count: bool,
+    m: usize,
+) -> usize {
+    let (mesh, info) = (&f.meshes[m], f.info[m]);
+    let (
+        Some(Some(surface)),
+        Primitives::Triangles {
+            triangles,
+            source_face,
+        },
+    ) = (f.surfaces.get(m), mesh.primitives)
+    else {
+        return raster_triangle(s, tile, v, id, count);
+    };
+    let t = (id - info.prim_base) as usize;
+    let mat = mesh.face_materials[source_face[t] as usize] as usize;
+    let cutoff = surface.alpha_cutoff[mat];
+    let Some(tex) = surface.textures[mat].filter(|_| cutoff > 0.0) else {
+        return raster_triangle(s, tile, v, id, count);
+    };
+    let tri = triangles[t];
+    let uv = crate::texture::UvSetup::new(
+        &f.vp,
+        tri.map(|i| mesh.positions[i as usize]),
+        tri.map(|i| surface.uvs[i as usize]),
+        f.grid.ws as f32,
+        f.grid.hs as f32,
+        f.settings.interpolation == Interpolation::Perspective,
+    );
+    crate::raster::raster_triangle_with(s, tile, v, id, count, |a| {
+        let (p, dx, dy) = uv.at(a);
+        tex.sample(p, dx, dy).w >= cutoff
+    })
+}
+
 /// Pass 1 of one tile: every binned primitive, in submission order.
 /// Returns the number of samples shaded during scan conversion (polygons).
 fn raster_tile(
@@ -1130,10 +1287,18 @@ fn raster_tile(
         let info = f.info[ch.mesh];
         match mesh.primitives {
             Primitives::Triangles { triangles, .. } => {
+                let masked = !count
+                    && f.surfaces.get(ch.mesh).is_some_and(|s| {
+                        s.is_some_and(|s| s.alpha_cutoff.iter().any(|&c| c > 0.0))
+                    });
                 for &e in entries {
                     if e & CLIPPED_BIT != 0 {
                         let (v, id) = &ch.clipped[(e & !CLIPPED_BIT) as usize];
-                        raster_triangle(s, tile, v, *id, count);
+                        if masked {
+                            raster_masked(s, f, tile, v, *id, count, ch.mesh);
+                        } else {
+                            raster_triangle(s, tile, v, *id, count);
+                        }
                         continue;
                     }
                     let tri = triangles[(e - info.prim_base) as usize];
@@ -1175,7 +1340,11 @@ fn raster_tile(
                             },
                         ]
                     };
-                    raster_triangle(s, tile, &v, e, count);
+                    if masked {
+                        raster_masked(s, f, tile, &v, e, count, ch.mesh);
+                    } else {
+                        raster_triangle(s, tile, &v, e, count);
+                    }
                 }
             }
             Primitives::Polygons { .. } => {
