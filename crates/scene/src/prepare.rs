@@ -231,16 +231,19 @@ fn object_prefix(scene: &Scene, index: usize, object: &ObjectSpec) -> String {
     }
 }
 
-/// `scene.toml:5:8: empty.obj: the mesh has no faces ...`, placed at the object's mesh; just
-/// `empty.obj: ...` for a model shown alone.
-fn empty_mesh_error(scene: &Scene, index: usize, spec: &ObjectSpec, path: &Path) -> SceneError {
-    let message = format!(
-        "{}: the mesh has no faces (nothing to draw)",
-        path.display()
-    );
+/// `scene.toml:5:8: empty.obj: <what>`, placed at the object's mesh; just `empty.obj: <what>`
+/// for a model shown alone.
+fn empty_mesh_error(
+    scene: &Scene,
+    index: usize,
+    spec: &ObjectSpec,
+    path: &Path,
+    what: &str,
+) -> SceneError {
     if scene.model.is_some() && path == scene.origin {
-        return SceneError::input(path, "the mesh has no faces (nothing to draw)");
+        return SceneError::input(path, what);
     }
+    let message = format!("{}: {what}", path.display());
     match spec.place {
         Some(place) => SceneError::Invalid {
             file: scene.origin.clone(),
@@ -362,11 +365,19 @@ fn prepare_object(
     // On "auto", builtins take smooth normals (their analytic ones only on "file").
     let is_file = matches!(spec.mesh, MeshSource::File(_));
     mesh.validate().map_err(mesh_err)?;
-    if let MeshSource::File(path) = &spec.mesh
-        && mesh.face_count() == 0
-    {
+    if let MeshSource::File(path) = &spec.mesh {
         // A file with no faces (only vertices, points or lines) is a mistake, not a blank image.
-        return Err(empty_mesh_error(scene, index, spec, path));
+        let n = mesh.face_count();
+        if n == 0 {
+            let what = "the mesh has no faces (nothing to draw)";
+            return Err(empty_mesh_error(scene, index, spec, path, what));
+        }
+        // Zero-area faces are skipped when drawn; a file of nothing else draws nothing. The
+        // first face with an area ends the scan.
+        if (0..n).all(|f| mesh.face_normal(f) == Vec3::ZERO) {
+            let what = format!("all {n} faces have zero area (nothing to draw)");
+            return Err(empty_mesh_error(scene, index, spec, path, &what));
+        }
     }
     mesh.transform(spec.transform.matrix());
 

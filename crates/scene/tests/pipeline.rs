@@ -488,6 +488,43 @@ fn object_whose_mesh_has_no_faces_is_placed() {
     );
 }
 
+#[test]
+fn mesh_of_only_zero_area_faces_is_placed_and_a_mixed_one_renders() {
+    let dir = tempfile::tempdir().unwrap();
+    // Two faces: a collinear triangle and a triangle with a repeated corner.
+    write(
+        dir.path(),
+        "flat.obj",
+        b"v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 4\n",
+    );
+    let scene = write(
+        dir.path(),
+        "scene.toml",
+        b"[image]\nwidth = 8\nheight = 8\n[[object]]\nmesh = \"flat.obj\"\n",
+    );
+    let err = Prepared::new(&Scene::load(&scene, &ModelOptions::default()).unwrap()).unwrap_err();
+    assert!(!err.is_io(), "{err}");
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "{}:5:8: {}: all 2 faces have zero area (nothing to draw)",
+            scene.display(),
+            dir.path().join("flat.obj").display()
+        )
+    );
+    // One real face among them: the degenerate ones are skipped, the real one is drawn.
+    write(
+        dir.path(),
+        "flat.obj",
+        b"v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 4\nf 1 2 4\n",
+    );
+    let p = Prepared::new(&Scene::load(&scene, &ModelOptions::default()).unwrap()).unwrap();
+    assert_eq!(p.polygon_count(), 3);
+    let image = p.render(&mut Renderer::new()).unwrap();
+    assert!(image.pixels().iter().flatten().all(|v| v.is_finite()));
+    assert!(image.pixels().iter().any(|px| px[3] > 0.0));
+}
+
 mod properties {
     use super::*;
     use proptest::prelude::*;
