@@ -224,6 +224,14 @@ fn bench(frames: u32) -> Result<(), String> {
         .map(|p| scene_name(p).len())
         .max()
         .unwrap_or(5);
+    // The machine is shared: the load average says how much the figures can be trusted.
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    println!(
+        "{} frames per run; {} cores; load average {}",
+        frames,
+        std::thread::available_parallelism().map_or(0, std::num::NonZero::get),
+        load.split(' ').take(3).collect::<Vec<_>>().join(" ")
+    );
     println!(
         "{:<width$}  {:>7}  {:>10}  {:>10}  {:>10}  {:>10}  {:>9}",
         "scene", "threads", "triangles", "pixels", "median ms", "min ms", "speed-up"
