@@ -212,6 +212,20 @@ pub(crate) fn raster_triangle(
     id: u32,
     count: bool,
 ) -> usize {
+    raster_triangle_with(s, tile, v, id, count, |_| true)
+}
+
+/// As [`raster_triangle`], a sample that passes the depth test being kept only where
+/// `keep(a)` holds for its attributes (the alpha test of masked materials).
+#[inline]
+pub(crate) fn raster_triangle_with(
+    s: &mut TileScratch,
+    tile: &Tile,
+    v: &[SetupVert; 3],
+    id: u32,
+    count: bool,
+    mut keep: impl FnMut(Vec4) -> bool,
+) -> usize {
     let [mut a, mut b, mut c] = *v;
     if b.y < a.y {
         std::mem::swap(&mut a, &mut b);
@@ -287,7 +301,7 @@ pub(crate) fn raster_triangle(
                     continue;
                 }
                 let val = row_origin + dadx * (k - kref) as f32;
-                if val.x < s.zpq[i].x {
+                if val.x < s.zpq[i].x && keep(val) {
                     s.zpq[i] = val;
                     s.ids[i] = id;
                 }
@@ -325,7 +339,7 @@ pub(crate) fn raster_triangle(
             if k & (BLOCK - 1) == 0 {
                 val = row_origin + dadx * (k - kref) as f32;
             }
-            if val.x < z.x {
+            if val.x < z.x && keep(val) {
                 *z = val;
                 *slot = id;
             }

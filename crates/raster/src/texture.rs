@@ -8,7 +8,7 @@
 
 use std::sync::LazyLock;
 
-use glam::{Vec2, Vec4};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
 /// How texture coordinates outside `[0, 1]` are mapped back (glTF sampler `wrapS`/`wrapT`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -342,6 +342,75 @@ impl Texture {
     }
 }
 
+/// Texture coordinates across one source triangle and their screen-space derivatives.
+///
+/// The rasterizer keeps per sample `(P1, P2, Q) = (b1/w, b2/w, 1/w)`, linear on the screen.
+/// With `c_i = (x_i, y_i, w_i)` the clip-space corners, `[X w, Y w, w]^T = M b` for the matrix
+/// `M = [c0 c1 c2]`, so `b / w = M^-1 (X, Y, 1)^T`: the rows of `M^-1` are the NDC gradients of
+/// `b_i / w` (Olano and Greer 1997), exact even for corners behind the eye. Then
+/// `uv = uv0 + b1 (uv1 - uv0) + b2 (uv2 - uv0)` with `b_i = P_i / Q`, and
+/// `d b_i = (d P_i - b_i d Q) / Q`. Screen interpolation takes `w = 1` at the projected corners.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct UvSetup {
+    uv0: Vec2,
+    e1: Vec2,
+    e2: Vec2,
+    /// Per-sample gradients of `P1`, `P2` and `Q` along x and y.
+    g1: Vec2,
+    g2: Vec2,
+    gq: Vec2,
+}
+
+impl UvSetup {
+    /// The setup of the triangle `p` (world space) with coordinates `uv`, for a frame of
+    /// `ws x hs` samples seen through `vp`.
+    pub(crate) fn new(
+        vp: &Mat4,
+        p: [Vec3; 3],
+        uv: [Vec2; 3],
+        ws: f32,
+        hs: f32,
+        perspective: bool,
+    ) -> Self {
+        let c = p.map(|p| {
+            let c = vp.mul_vec4(p.extend(1.0));
+            if perspective {
+                Vec3::new(c.x, c.y, c.w)
+            } else {
+                Vec3::new(c.x / c.w, c.y / c.w, 1.0)
+            }
+        });
+        let inv = Mat3::from_cols(c[0], c[1], c[2]).inverse();
+        // NDC to samples: X = 2 x / ws - 1, Y = 1 - 2 y / hs.
+        let scale = Vec2::new(2.0 / ws, -2.0 / hs);
+        let g = |i: usize| inv.row(i).truncate() * scale;
+        let (g0, g1, g2) = (g(0), g(1), g(2));
+        Self {
+            uv0: uv[0],
+            e1: uv[1] - uv[0],
+            e2: uv[2] - uv[0],
+            g1,
+            g2,
+            gq: g0 + g1 + g2,
+        }
+    }
+
+    /// `(uv, d uv / dx, d uv / dy)` at a sample holding `a = (z, P1, P2, Q)`, per sample.
+    #[inline]
+    pub(crate) fn at(&self, a: Vec4) -> (Vec2, Vec2, Vec2) {
+        let inv_q = 1.0 / a.w;
+        let (b1, b2) = (a.y * inv_q, a.z * inv_q);
+        let uv = self.uv0 + self.e1 * b1 + self.e2 * b2;
+        let d1 = (self.g1 - self.gq * b1) * inv_q;
+        let d2 = (self.g2 - self.gq * b2) * inv_q;
+        (
+            uv,
+            self.e1 * d1.x + self.e2 * d2.x,
+            self.e1 * d1.y + self.e2 * d2.y,
+        )
+    }
+}
+
 fn check(width: u32, height: u32, found: usize) -> Result<(), TextureError> {
     if width == 0 || height == 0 || width > MAX_TEXTURE_SIZE || height > MAX_TEXTURE_SIZE {
         return Err(TextureError::Size { width, height });
@@ -523,6 +592,61 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    #[test]
+    fn uv_derivatives_of_a_head_on_and_a_receding_quad() {
+        use crate::Camera;
+        // The quad [-1, 1]^2 at z = 0 fills a 64 x 64 frame seen from z = 1 with 90 degrees:
+        // uv = ((x + 1) / 2, (1 - y) / 2) changes by 1/64 per sample.
+        let cam = Camera {
+            eye: Vec3::Z,
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_deg: 90.0,
+            near: 0.1,
+            far: 10.0,
+        };
+        let vp = cam.view_projection(1.0);
+        let p = [
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+        ];
+        let uv = [
+            Vec2::new(0.0, 1.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(1.0, 0.0),
+        ];
+        for perspective in [true, false] {
+            let s = UvSetup::new(&vp, p, uv, 64.0, 64.0, perspective);
+            // b = (1/4, 1/2, 1/4) at w = 1: the point (0.5, -0.5).
+            let a = Vec4::new(0.0, 0.5, 0.25, 1.0);
+            let (at, dx, dy) = s.at(a);
+            assert!((at - Vec2::new(0.75, 0.75)).length() < 1e-6, "{at}");
+            assert!((dx - Vec2::new(1.0 / 64.0, 0.0)).length() < 1e-6, "{dx}");
+            assert!((dy - Vec2::new(0.0, 1.0 / 64.0)).length() < 1e-6, "{dy}");
+        }
+        // Tilted away about the x axis by 60 degrees, seen from z = 2: at the far edge (y
+        // larger) u changes faster per sample than at the near one, and v faster than u.
+        let tilt = glam::Mat3::from_rotation_x(-60f32.to_radians());
+        let p = p.map(|q| tilt * q);
+        let cam = Camera {
+            eye: Vec3::new(0.0, 0.0, 2.0),
+            ..cam
+        };
+        let vp = cam.view_projection(1.0);
+        let s = UvSetup::new(&vp, p, uv, 64.0, 64.0, true);
+        let sample = |b: [f32; 3]| {
+            let q: [f32; 3] = p.map(|q| 1.0 / vp.mul_vec4(q.extend(1.0)).w);
+            let qq = b[0] * q[0] + b[1] * q[1] + b[2] * q[2];
+            s.at(Vec4::new(0.0, b[1] * q[1], b[2] * q[2], qq))
+        };
+        let (_, near_dx, near_dy) = sample([0.8, 0.1, 0.1]);
+        let (_, far_dx, far_dy) = sample([0.1, 0.1, 0.8]);
+        assert!(far_dx.length() > near_dx.length(), "{near_dx} {far_dx}");
+        assert!(far_dy.length() > far_dx.length() * 1.5, "{far_dx} {far_dy}");
+        assert!(near_dy.length() > near_dx.length(), "{near_dx} {near_dy}");
     }
 
     proptest! {

@@ -15,6 +15,8 @@
 use glam::{Vec3, Vec3A, Vec4};
 use illum_lighting::{LANES, Lighting, Material, PointBatch};
 
+use crate::texture::UvSetup;
+
 use super::{Frame, tinted};
 use crate::raster::{EMPTY, FORWARD, Tile, TileScratch};
 use crate::{Primitives, ShadingMode};
@@ -33,6 +35,12 @@ pub(super) struct ShadeCache {
     /// Whether the mesh has vertex colours (without them the material is used as it is).
     tinted: bool,
     flat: Vec3,
+    /// Whether the triangle's material has a texture: `(mesh, material)` names it.
+    textured: bool,
+    tex_key: (u32, u32),
+    uv: UvSetup,
+    /// Gouraud with a texture: the corners' specular parts (`c` holds ambient + diffuse).
+    spec: [Vec3A; 3],
 }
 
 impl ShadeCache {
@@ -53,7 +61,29 @@ impl ShadeCache {
             unreachable!("deferred samples come from triangles");
         };
         let tri = triangles[t];
+        self.load_texture(f, m, t, tri);
         match f.settings.shading {
+            ShadingMode::Gouraud if self.textured => {
+                // The corners lit twice: ambient + diffuse (the texture's part) and specular.
+                let material = mesh.materials[self.tex_key.1 as usize];
+                for (k, &v) in tri.iter().enumerate() {
+                    let v = v as usize;
+                    let col = mesh.colors.map_or(Vec3::ONE, |c| c[v]);
+                    let m = tinted(&material, col);
+                    let (p, n) = (mesh.positions[v], mesh.normals[v].normalize_or_zero());
+                    let diffuse = Material {
+                        ks: Vec3::ZERO,
+                        ..m
+                    };
+                    let specular = Material {
+                        ka: Vec3::ZERO,
+                        kd: Vec3::ZERO,
+                        ..m
+                    };
+                    self.c[k] = f.shader.shade(&diffuse, p, n).into();
+                    self.spec[k] = f.shader.shade(&specular, p, n).into();
+                }
+            }
             ShadingMode::Flat => {
                 self.flat = f.face_colors[info.face_base + source_face[t] as usize];
             }
@@ -86,6 +116,47 @@ impl ShadeCache {
         self.valid = true;
     }
 
+    /// Sets up the texture of triangle `t` of mesh `m`, when its material has one.
+    fn load_texture(&mut self, f: &Frame<'_, '_>, m: usize, t: usize, tri: [u32; 3]) {
+        self.textured = false;
+        let Some(Some(surface)) = f.surfaces.get(m) else {
+            return;
+        };
+        let mesh = &f.meshes[m];
+        let Primitives::Triangles { source_face, .. } = mesh.primitives else {
+            return;
+        };
+        let mat = mesh.face_materials[source_face[t] as usize];
+        if surface.textures[mat as usize].is_none() {
+            return;
+        }
+        self.uv = UvSetup::new(
+            &f.vp,
+            tri.map(|v| mesh.positions[v as usize]),
+            tri.map(|v| surface.uvs[v as usize]),
+            f.grid.ws as f32,
+            f.grid.hs as f32,
+            f.settings.interpolation == crate::Interpolation::Perspective,
+        );
+        self.textured = true;
+        self.tex_key = (m as u32, mat);
+    }
+
+    /// The texture's linear RGB at a sample (white when untextured).
+    #[inline]
+    fn texel(&self, f: &Frame<'_, '_>, a: Vec4) -> Vec3 {
+        let tex = f.surfaces[self.tex_key.0 as usize]
+            .as_ref()
+            .and_then(|s| s.textures[self.tex_key.1 as usize]);
+        match tex {
+            Some(tex) if self.textured => {
+                let (uv, dx, dy) = self.uv.at(a);
+                tex.sample(uv, dx, dy).truncate()
+            }
+            _ => Vec3::ONE,
+        }
+    }
+
     /// The barycentrics of a sample: `b1 = (b1/w) / (1/w)`, `b2` likewise, `b0 = 1 - b1 - b2`.
     #[inline]
     fn weights(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (f32, f32, f32) {
@@ -106,11 +177,16 @@ impl ShadeCache {
         let (b0, b1, b2) = self.weights(f, id, a);
         let p = self.p[0] * b0 + self.p[1] * b1 + self.p[2] * b2;
         let n = self.n[0] * b0 + self.n[1] * b1 + self.n[2] * b2;
+        let t = if self.textured {
+            self.texel(f, a)
+        } else {
+            Vec3::ONE
+        };
         if !self.tinted {
-            return (p.into(), n.into(), Vec3::ONE);
+            return (p.into(), n.into(), t);
         }
         let c = self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2;
-        (p.into(), n.into(), c.into())
+        (p.into(), n.into(), Vec3::from(c) * t)
     }
 
     /// Pass 2 for one sample without the batch: the shading mode's colour.
@@ -119,15 +195,24 @@ impl ShadeCache {
         match f.settings.shading {
             ShadingMode::Flat => {
                 self.weights(f, id, a);
-                self.flat
+                if self.textured {
+                    self.flat * self.texel(f, a)
+                } else {
+                    self.flat
+                }
             }
             ShadingMode::Gouraud => {
                 let (b0, b1, b2) = self.weights(f, id, a);
-                (self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2).into()
+                let c = Vec3::from(self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2);
+                if !self.textured {
+                    return c;
+                }
+                let s = self.spec[0] * b0 + self.spec[1] * b1 + self.spec[2] * b2;
+                c * self.texel(f, a) + Vec3::from(s)
             }
             ShadingMode::Phong => {
                 let (p, n, c) = self.phong_point(f, id, a);
-                let m = if self.tinted {
+                let m = if self.tinted || self.textured {
                     tinted(&self.material, c)
                 } else {
                     self.material
