@@ -62,6 +62,17 @@ fn model_scene(model: &'static str, bytes: &[u8]) -> Vec<(&'static str, Vec<u8>)
 
 const TRIANGLE_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
 
+/// The quad of [`gltf`] with its embedded buffer replaced by `uri` of `byte_length` bytes.
+fn external_buffer(gltf: &str, uri: &str, byte_length: usize) -> String {
+    let start = gltf.find("{\"byteLength\": 60, \"uri\": \"data:").unwrap();
+    let end = start + gltf[start..].find("\"}").unwrap() + 2;
+    format!(
+        "{}{{\"byteLength\": {byte_length}, \"uri\": \"{uri}\"}}{}",
+        &gltf[..start],
+        &gltf[end..]
+    )
+}
+
 #[allow(clippy::vec_init_then_push)]
 fn cases() -> Vec<Case> {
     let mut c = Vec::new();
@@ -424,6 +435,89 @@ fn cases() -> Vec<Case> {
         code: 2,
         names: Names::File("model.gltf"),
     });
+    c.push(Case {
+        name: "glTF index count not a multiple of 3",
+        files: with(
+            vec![],
+            "model.gltf",
+            good.replace("\"count\": 6,", "\"count\": 5,").as_bytes(),
+        ),
+        dirs: &[],
+        args: vec!["render", "model.gltf", "-o", "out/image.png"],
+        code: 2,
+        names: Names::File("model.gltf"),
+    });
+    c.push(Case {
+        name: "glTF node that is its own child",
+        files: with(
+            vec![],
+            "model.gltf",
+            good.replace("{\"mesh\": 0}", "{\"mesh\": 0, \"children\": [0]}")
+                .as_bytes(),
+        ),
+        dirs: &[],
+        args: vec!["render", "model.gltf", "-o", "out/image.png"],
+        code: 2,
+        names: Names::File("model.gltf"),
+    });
+    c.push(Case {
+        name: "glTF external buffer larger than its file",
+        files: with(
+            with(vec![], "model.bin", &[0u8; 60]),
+            "model.gltf",
+            external_buffer(&good, "model.bin", 6000).as_bytes(),
+        ),
+        dirs: &[],
+        args: vec!["render", "model.gltf", "-o", "out/image.png"],
+        code: 2,
+        names: Names::File("model.gltf"),
+    });
+    c.push(Case {
+        name: "glTF external buffer that never ends (/dev/zero)",
+        files: with(
+            vec![],
+            "model.gltf",
+            external_buffer(&good, "/dev/zero", 60).as_bytes(),
+        ),
+        dirs: &[],
+        args: vec!["render", "model.gltf", "-o", "out/image.png"],
+        code: 2,
+        names: Names::Files(&["model.gltf", "/dev/zero"]),
+    });
+    c.push(Case {
+        name: "empty OBJ named with the object's place",
+        files: model_scene("empty.obj", b"# nothing\n"),
+        dirs: &[],
+        args: RENDER.to_vec(),
+        code: 2,
+        names: Names::Files(&["scene.toml:5:8:", "empty.obj"]),
+    });
+    c.push(Case {
+        name: "OBJ of zero-area faces only",
+        files: model_scene(
+            "flat.obj",
+            b"v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 4\n",
+        ),
+        dirs: &[],
+        args: RENDER.to_vec(),
+        code: 2,
+        names: Names::Files(&["scene.toml:5:8:", "flat.obj"]),
+    });
+    c.push(Case {
+        name: "MTL colour of two values",
+        files: with(
+            model_scene(
+                "model.obj",
+                format!("mtllib model.mtl\n{TRIANGLE_OBJ}usemtl red\nf 1 2 3\n").as_bytes(),
+            ),
+            "model.mtl",
+            b"newmtl red\nKd 0.8 0.1\n",
+        ),
+        dirs: &[],
+        args: RENDER.to_vec(),
+        code: 2,
+        names: Names::Files(&["scene.toml:5:8:", "model.mtl:2:"]),
+    });
     for (name, flag, value) in [
         ("--camera on a scene", "--camera", "0"),
         ("--up on a scene", "--up", "z"),
@@ -578,6 +672,11 @@ fn cases() -> Vec<Case> {
 }
 
 fn check(case: &Case) -> Result<(), String> {
+    check_with(case, |_| {})
+}
+
+/// [`check`] with `setup` run on the scratch folder once the files are written.
+fn check_with(case: &Case, setup: impl FnOnce(&std::path::Path)) -> Result<(), String> {
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path();
     std::fs::create_dir(root.join("out")).unwrap();
@@ -585,6 +684,7 @@ fn check(case: &Case) -> Result<(), String> {
     for d in case.dirs {
         std::fs::create_dir_all(root.join(d)).unwrap();
     }
+    setup(root);
     let before = listing(root);
     let output = run(root, &case.args);
     let stderr = text(&output.stderr);
@@ -667,38 +767,66 @@ fn bad_inputs_fail_cleanly() {
     );
 }
 
-/// Rows the libraries do not handle yet: each asserts the contract and is ignored until the
-/// library beneath the command line does (see the reason).
-fn known_gaps() -> Vec<Case> {
-    let good = gltf();
-    vec![
-        Case {
-            name: "glTF index count not a multiple of 3",
-            files: with(
-                vec![],
-                "model.gltf",
-                good.replace("\"count\": 6,", "\"count\": 5,").as_bytes(),
-            ),
-            dirs: &[],
-            args: vec!["render", "model.gltf", "-o", "out/image.png"],
-            code: 2,
-            names: Names::File("model.gltf"),
-        },
-        Case {
-            name: "empty OBJ named with the object's place",
-            files: model_scene("empty.obj", b"# nothing\n"),
+/// Inputs that exist but cannot be read. Permission bits do not stop root (the tests may run as
+/// root), so a symbolic link that points at itself stands for an unreadable file: opening it
+/// fails with ELOOP ("too many levels of symbolic links"), an I/O error like EACCES. When not
+/// root, a file with mode 000 is checked too.
+#[cfg(unix)]
+#[test]
+fn unreadable_inputs_fail_cleanly() {
+    use std::os::unix::fs::{PermissionsExt, symlink};
+    let cases = [
+        (
+            Case {
+                name: "scene is an unreadable file (symlink loop)",
+                files: vec![],
+                dirs: &[],
+                args: vec!["render", "loop.toml", "-o", "out/image.png"],
+                code: 1,
+                names: Names::File("loop.toml"),
+            },
+            "loop.toml",
+        ),
+        (
+            Case {
+                name: "mesh is an unreadable file (symlink loop)",
+                files: scene("[[object]]\nmesh = \"loop.obj\"\n"),
+                dirs: &[],
+                args: RENDER.to_vec(),
+                code: 1,
+                names: Names::Files(&["scene.toml:2:8:", "loop.obj"]),
+            },
+            "loop.obj",
+        ),
+    ];
+    let mut failures: Vec<String> = cases
+        .iter()
+        .filter_map(|(case, link)| {
+            check_with(case, |root| {
+                symlink(root.join(link), root.join(link)).unwrap();
+            })
+            .err()
+        })
+        .collect();
+    // Mode 000 only stops a user without CAP_DAC_OVERRIDE: probe whether it bites here.
+    let probe = tempfile::tempdir().unwrap();
+    let file = probe.path().join("probe");
+    std::fs::write(&file, b"x").unwrap();
+    std::fs::set_permissions(&file, std::fs::Permissions::from_mode(0o000)).unwrap();
+    if std::fs::read(&file).is_err() {
+        let case = Case {
+            name: "scene with mode 000",
+            files: scene(GOOD_SCENE),
             dirs: &[],
             args: RENDER.to_vec(),
-            code: 2,
-            names: Names::Files(&["scene.toml:4:", "empty.obj"]),
-        },
-    ]
-}
-
-#[test]
-#[ignore = "illum-mesh accepts a glTF index count that is not a multiple of 3 (drops the rest), and \
-            illum-scene accepts an object whose mesh has no faces (the CLI only sees 0 triangles in all)"]
-fn known_gaps_fail_cleanly() {
-    let failures: Vec<String> = known_gaps().iter().filter_map(|c| check(c).err()).collect();
+            code: 1,
+            names: Names::File("scene.toml"),
+        };
+        let chmod = |root: &std::path::Path| {
+            let p = root.join("scene.toml");
+            std::fs::set_permissions(p, std::fs::Permissions::from_mode(0o000)).unwrap();
+        };
+        failures.extend(check_with(&case, chmod).err());
+    }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
