@@ -11,7 +11,9 @@ use illum_image::Image;
 use illum_lighting::Incidence;
 use illum_lighting::{Light, Lighting, Material};
 use illum_mesh::{Aabb, LoadOptions, Mesh, Model, ModelMaterial, shapes};
-use illum_raster::{Camera, DrawMesh, Primitives, Renderer, Settings, Texture, Visibility};
+use illum_raster::{
+    Camera, DrawMesh, Primitives, Renderer, Settings, Surface, Texture, Visibility,
+};
 use illum_trace::{Normalization, PathCamera, PathScene, PathSettings, ShadowTester, TriangleBvh};
 
 use crate::model::{
@@ -41,13 +43,10 @@ struct Object {
     face_materials: Vec<u32>,
     materials: Vec<Material>,
     /// Texture coordinates (glTF's convention: v down the image), when the mesh has them.
-    #[allow(dead_code)]
     uvs: Option<Vec<Vec2>>,
     /// Diffuse texture per material.
-    #[allow(dead_code)]
     textures: Vec<Option<Arc<Texture>>>,
     /// Alpha-mask threshold on the texture's alpha per material (0: opaque).
-    #[allow(dead_code)]
     alpha_cutoff: Vec<f32>,
     /// Faces `0..front_faces` are the file's; the rest are the back sides of double-sided ones
     /// (left out of the BVH, which needs each surface once).
@@ -343,17 +342,6 @@ fn prepare_object(
         }
         _ => Extras::default(),
     };
-    if extras.invisible.iter().any(|&i| i) {
-        // MASK with a constant alpha under the cutoff: those faces are never drawn.
-        let fm = mesh.face_materials().to_vec();
-        mesh.retain_faces(|f, _| {
-            !extras
-                .invisible
-                .get(fm[f] as usize)
-                .copied()
-                .unwrap_or(false)
-        });
-    }
     // OBJ's v runs up the image, glTF's (the rasterizer's) down.
     let is_obj = matches!(&spec.mesh, MeshSource::File(p)
         if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")));
@@ -380,6 +368,17 @@ fn prepare_object(
         }
     }
     mesh.transform(spec.transform.matrix());
+    if extras.invisible.iter().any(|&i| i) {
+        // MASK with a constant alpha under the cutoff: those faces are never drawn.
+        let fm = mesh.face_materials().to_vec();
+        mesh.retain_faces(|f, _| {
+            !extras
+                .invisible
+                .get(fm[f] as usize)
+                .copied()
+                .unwrap_or(false)
+        });
+    }
 
     // Normals are computed in world space, after the transform, from the world-space geometry.
     mesh = match spec.normals {
@@ -886,20 +885,40 @@ impl Prepared {
             Tracer::Path(scene, _) => Some(scene.bvh()),
             Tracer::None => None,
         };
-        let frame = match bvh.filter(|_| self.shadows) {
-            Some(bvh) => renderer.render_with_visibility(
+        // Per object, the textures of its materials (references into the shared cache).
+        let textures: Vec<Vec<Option<&Texture>>> = self
+            .objects
+            .iter()
+            .map(|o| o.textures.iter().map(|t| t.as_deref()).collect())
+            .collect();
+        let surfaces: Vec<Option<Surface<'_>>> = self
+            .objects
+            .iter()
+            .zip(&textures)
+            .map(|(o, t)| {
+                o.uvs.as_deref().map(|uvs| Surface {
+                    uvs,
+                    textures: t,
+                    alpha_cutoff: &o.alpha_cutoff,
+                })
+            })
+            .collect();
+        let shadows = bvh
+            .filter(|_| self.shadows)
+            .map(|bvh| Shadows(ShadowTester::new(bvh)));
+        let frame = renderer
+            .render_textured(
                 &self.camera,
                 &self.lighting,
                 &meshes,
+                &surfaces,
                 &self.settings,
-                &Shadows(ShadowTester::new(bvh)),
-            ),
-            None => renderer.render(&self.camera, &self.lighting, &meshes, &self.settings),
-        }
-        .map_err(|source| SceneError::Raster {
-            file: self.origin.clone(),
-            source,
-        })?;
+                shadows.as_ref().map(|s| s as &dyn Visibility),
+            )
+            .map_err(|source| SceneError::Raster {
+                file: self.origin.clone(),
+                source,
+            })?;
         progress(1, 1);
         Image::from_pixels(frame.width(), frame.height(), frame.pixels().to_vec())
             .map_err(|e| SceneError::input(&self.origin, e.to_string()))
