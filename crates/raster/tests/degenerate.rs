@@ -192,6 +192,8 @@ proptest! {
 /// Found by `cargo fuzz run raster`: flat-shaded polygons with a NaN vertex, huge and denormal
 /// face normals and a light almost at the origin gave infinite pixels.
 #[test]
+// The fuzzer's values, kept to the digit that round-trips them.
+#[allow(clippy::excessive_precision)]
 fn fuzz_flat_polygons_with_hostile_normals_stay_finite() {
     let f = f32::from_bits;
     let positions = vec![
