@@ -397,3 +397,101 @@ fn sigint_during_a_render_exits_130_and_leaves_nothing() {
     let names: Vec<String> = listing(root).into_iter().collect();
     assert_eq!(names, ["out", "scene.toml"]);
 }
+
+/// A folder where writes fail: a full 64 KiB tmpfs when mounting works (root), else a folder
+/// with mode 555 (which stops anyone but root). Unmounted on drop.
+#[cfg(unix)]
+struct FailingFolder {
+    path: std::path::PathBuf,
+    mounted: bool,
+}
+
+#[cfg(unix)]
+impl FailingFolder {
+    fn new(parent: &Path) -> Option<Self> {
+        use std::os::unix::fs::PermissionsExt;
+        let path = parent.join("full");
+        fs::create_dir(&path).unwrap();
+        let mounted = std::process::Command::new("mount")
+            .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs"])
+            .arg(&path)
+            .stderr(std::process::Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        let folder = Self { path, mounted };
+        fs::write(folder.path.join("a.exr"), b"previous").unwrap();
+        if mounted {
+            // Fill the disk: write 1 KiB blocks until the file system refuses.
+            use std::io::Write;
+            let mut filler = fs::File::create(folder.path.join("filler")).unwrap();
+            while filler
+                .write_all(&[0u8; 1024])
+                .and_then(|()| filler.sync_all())
+                .is_ok()
+            {}
+        } else {
+            fs::set_permissions(&folder.path, fs::Permissions::from_mode(0o555)).unwrap();
+            // Root ignores the mode: then there is no way to make the write fail here.
+            if fs::write(folder.path.join("probe"), b"x").is_ok() {
+                return None;
+            }
+        }
+        Some(folder)
+    }
+}
+
+#[cfg(unix)]
+impl Drop for FailingFolder {
+    fn drop(&mut self) {
+        if self.mounted {
+            let _ = std::process::Command::new("umount")
+                .arg(&self.path)
+                .status();
+        } else {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = fs::set_permissions(&self.path, fs::Permissions::from_mode(0o755));
+        }
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_full_or_read_only_folder_keeps_the_previous_file() {
+    let dir = scratch(&[("scene.toml", GOOD_SCENE.as_bytes().to_vec())]);
+    let root = dir.path();
+    let Some(folder) = FailingFolder::new(root) else {
+        panic!("neither a tmpfs mount nor a read-only folder can make a write fail here");
+    };
+    let before: Vec<_> = fs::read_dir(&folder.path)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    // 256 x 256 f32 RGBA does not fit in what is left (nothing).
+    let out = run(
+        root,
+        &[
+            "render",
+            "scene.toml",
+            "-o",
+            "full/a.exr",
+            "--width",
+            "256",
+            "--height",
+            "256",
+        ],
+    );
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.starts_with("illum: ") && stderr.lines().count() == 1 && stderr.contains("a.exr"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(fs::read(folder.path.join("a.exr")).unwrap(), b"previous");
+    let after: Vec<_> = fs::read_dir(&folder.path)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(before, after, "a staging file was left behind");
+    drop(folder);
+}
