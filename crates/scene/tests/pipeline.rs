@@ -302,26 +302,35 @@ fn a_model_alone_is_framed_and_lit_by_the_rig() {
     let p = Prepared::new(&s).unwrap();
     let info = p.info();
     assert_eq!(info.camera_source, "automatic");
-    // r = |(2, 2, 0)| / 2 = sqrt 2; 640 x 480 makes the vertical fov (40 deg) the narrower.
-    let d = 2f32.sqrt() / 20f32.to_radians().sin();
-    assert!(
-        (p.camera().eye - Vec3::new(0.0, 0.0, d)).length() < 1e-4,
-        "{}",
-        p.camera().eye
+    // An elevated three-quarter view: from azimuth 30 and elevation 20 degrees.
+    let cam = *p.camera();
+    assert_eq!(cam.target, Vec3::ZERO);
+    let (az, el) = (
+        illum_scene::VIEW_AZIMUTH_DEG.to_radians(),
+        illum_scene::VIEW_ELEVATION_DEG.to_radians(),
     );
-    assert_eq!(p.camera().target, Vec3::ZERO);
+    let back = Vec3::new(az.sin() * el.cos(), el.sin(), az.cos() * el.cos());
+    assert!((cam.eye.normalize() - back).length() < 1e-5, "{}", cam.eye);
     let names: Vec<&str> = info.lights.iter().map(|l| l.name.as_str()).collect();
     assert_eq!(names, ["rig key", "rig fill", "rig rim"]);
     let image = p.render(&mut Renderer::new()).unwrap();
     assert_eq!(image.get(320, 240)[3], 1.0);
-    // The bounding sphere touches the top and bottom of the view: its great circle in the
-    // quad's plane projects to 240 cos(20 deg) px, the square's sides to that / sqrt 2 = 159.5 px.
-    assert_eq!(image.get(320 + 157, 240)[3], 1.0);
-    assert_eq!(image.get(320 + 161, 240)[3], 0.0);
-    assert_eq!(image.get(320, 240 - 157)[3], 1.0);
-    assert_eq!(image.get(320, 240 - 161)[3], 0.0);
+    // Every corner of the quad inside the view shrunk by 8%, the outermost one on its edge.
+    let corners =
+        [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(x, y)| Vec3::new(x, y, 0.0));
+    let extent = |cam: &illum_raster::Camera, aspect: f32| {
+        let vp = cam.view_projection(aspect);
+        corners
+            .iter()
+            .map(|&c| {
+                let n = vp.project_point3(c);
+                n.x.abs().max(n.y.abs())
+            })
+            .fold(0.0f32, f32::max)
+    };
+    assert!((extent(&cam, 640.0 / 480.0) - 0.92).abs() < 1e-4);
 
-    // With a wide-enough narrow image, the horizontal fov decides.
+    // A narrow image: the horizontal fov decides, the same way.
     let mut narrow = s.clone();
     narrow.apply(&Overrides {
         width: Some(100),
@@ -329,8 +338,7 @@ fn a_model_alone_is_framed_and_lit_by_the_rig() {
         ..Overrides::default()
     });
     let p = Prepared::new(&narrow).unwrap();
-    let half_x = (0.25 * 20f32.to_radians().tan()).atan();
-    assert!((p.camera().eye.z - 2f32.sqrt() / half_x.sin()).abs() < 1e-3);
+    assert!((extent(p.camera(), 0.25) - 0.92).abs() < 1e-4);
 
     // Z up: the quad (in XY) is turned to face -Y... so from +Z it is seen edge-on: no coverage
     // at the centre row but the automatic camera still frames its bounds.
