@@ -87,9 +87,12 @@ const ALPHA_RANGE: (f32, f32) = (0.02, 1.0);
 /// incidence (F0 of an index of 1.5) and metals tint their reflection with the base colour and
 /// have no diffuse term; `2 / alpha^2 - 2` is the Phong exponent whose lobe matches a
 /// Beckmann/GGX lobe of width alpha (Walter et al. 2007).
+///
+/// `m` is [`assumed_metallic`]: the factor, except where it stands for a texture that is not
+/// read.
 pub(crate) fn gltf_material(m: &GltfMaterial) -> Material {
     let c = Vec3::new(m.base_color[0], m.base_color[1], m.base_color[2]);
-    let metallic = m.metallic.clamp(0.0, 1.0);
+    let metallic = assumed_metallic(m);
     let kd = c * (1.0 - metallic);
     let ks = Vec3::splat(0.04 * (1.0 - metallic)) + c * metallic;
     sanitize(Material::new(kd, kd, ks, phong_exponent(m.roughness)))
@@ -108,6 +111,24 @@ pub(crate) fn with_emission(m: Material, e: [f32; 3], ia: Vec3) -> Material {
     Material {
         ka: m.ka + add,
         ..m
+    }
+}
+
+/// The metallic value used: `metallicFactor` clamped to [0, 1], but 0 where a factor of exactly
+/// 1 does not describe the surface: with a base colour texture (exporters write factor 1 next to
+/// a `metallicRoughnessTexture`, which is not read and whose values are mostly dielectric), and
+/// for the glTF default material (no material at all, a white metal). Without an environment a
+/// metal has no ambient or diffuse term, so either would render black apart from highlights.
+pub(crate) fn assumed_metallic(m: &GltfMaterial) -> f32 {
+    let factor = if m.metallic.is_finite() {
+        m.metallic.clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    if factor == 1.0 && (m.base_color_texture.is_some() || *m == GltfMaterial::default()) {
+        0.0
+    } else {
+        factor
     }
 }
 

@@ -551,3 +551,30 @@ fn automatic_framing_fills_the_frame_at_any_scale_and_place() {
         assert!(y1 - y0 > (x1 - x0) / 4, "{c:?} {s}");
     }
 }
+
+#[test]
+fn metallic_one_next_to_a_texture_and_the_default_material_map_as_dielectrics() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("checker.png"),
+        png(2, 2, vec![RED, GREEN, BLUE, WHITE]),
+    )
+    .unwrap();
+    let textured = r#"{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}"#;
+    let explicit = r#"{"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.5,0.5,1]}}"#;
+    for (material, image, kd) in [
+        (textured, Some("checker.png"), 1.0),
+        ("{}", None, 1.0),
+        (explicit, None, 0.0),
+    ] {
+        std::fs::write(
+            dir.path().join("quad.gltf"),
+            gltf(&quad(), material, image, CLAMP),
+        )
+        .unwrap();
+        let (_, prepared) = render_toml(dir.path(), &scene_toml("quad.gltf", 8, 1.0, ""));
+        let m = prepared.info().materials[0].material;
+        assert_eq!(m.kd, glam::Vec3::splat(kd), "{material}");
+        assert_eq!(m.ka, m.kd, "{material}");
+    }
+}
