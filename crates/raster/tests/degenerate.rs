@@ -254,3 +254,56 @@ fn fuzz_flat_polygons_with_hostile_normals_stay_finite() {
         assert!(p.iter().all(|v| v.is_finite()), "{p:?}");
     }
 }
+
+/// Found by `cargo fuzz run raster`: one Gouraud triangle from near the eye to a vertex at
+/// 5.9e13 (clipped at the near plane) gave NaN in partly covered pixels.
+#[test]
+fn fuzz_gouraud_near_clipped_huge_triangle_stays_finite() {
+    let v =
+        |x: u32, y: u32, z: u32| Vec3::new(f32::from_bits(x), f32::from_bits(y), f32::from_bits(z));
+    let positions = vec![
+        v(0x5656_5656, 0x5656_5656, 0x5656_5656),
+        v(0x5656_5656, 0x60f2_ca56, 0x8000_a242),
+        v(0x0200_4040, 0x0403_022c, 0x0100_0100),
+        v(0x022c_0200, 0x0100_0403, 0xca9a_3a01),
+        v(0x00a2_4200, 0x0040_4080, 0x0302_2c02),
+    ];
+    let normals = vec![
+        v(0x4260_f2ca, 0x4080_00a2, 0x2c02_0040),
+        v(0x0004_0302, 0xf2ca_7101, 0x00a2_4260),
+        v(0x0040_4080, 0x0302_2c02, 0x0001_0004),
+        v(0x2c02_0001, 0x0004_0302, 0x9a3a_0101),
+        v(0xa242_00ca, 0x4040_8000, 0x022c_0200),
+    ];
+    let mut geo = Geo::triangles(
+        positions,
+        vec![[3, 4, 0]],
+        Material::grey(0.2, 0.6, 0.3, 20.0),
+    );
+    geo.normals = normals;
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.3),
+        lights: vec![
+            Light::point(v(0xa242_60f2, 0x4040_8000, 0x022c_0200), Vec3::ONE),
+            Light::directional(Vec3::new(-1.0, -1.0, -1.0), Vec3::splat(0.5)),
+        ],
+        ..Lighting::default()
+    };
+    let settings = Settings {
+        width: 7,
+        height: 6,
+        samples: 4,
+        shading: ShadingMode::Gouraud,
+        background: Vec3::new(0.1, 0.2, 0.3),
+        cull_backfaces: true,
+        ..Settings::default()
+    };
+    let mut r = Renderer::new();
+    let frame = r
+        .render(&Camera::default(), &lighting, &[geo.mesh()], &settings)
+        .unwrap();
+    for p in frame.pixels() {
+        assert!(p.iter().all(|v| v.is_finite()), "{p:?}");
+        assert!((0.0..=1.0).contains(&p[3]));
+    }
+}

@@ -324,7 +324,17 @@ pub(super) fn shade_tile(
     let eye = f.shader.eye;
     let mut pending = Pending::default();
     {
-        let mut put = |slot: u32, c: Vec3| color[slot as usize] = c;
+        // The one place every sample's colour passes (deferred, batched, forward): non-finite
+        // becomes black and the magnitude is capped, so the resolve's sums stay finite. Found
+        // by fuzzing: Gouraud colours extrapolated by the weights of a near-clipped triangle
+        // with a vertex at 6e13 were NaN.
+        let mut put = |slot: u32, c: Vec3| {
+            color[slot as usize] = if c.is_finite() {
+                c.clamp(Vec3::splat(-super::MAX_RADIANCE), Vec3::splat(super::MAX_RADIANCE))
+            } else {
+                Vec3::ZERO
+            };
+        };
         for k in 0..n {
             let id = ids[k];
             let a = zpq[k];
