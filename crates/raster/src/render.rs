@@ -10,7 +10,7 @@ use glam::{Mat4, Vec3, Vec4};
 use illum_lighting::{Lighting, Material};
 use rayon::prelude::*;
 
-use self::shade::{Pending, ShadeCache, shade_tile};
+use self::shade::{CACHE_WAYS, Pending, ShadeCache, shade_tile};
 use crate::clip::{ClipVert, ScreenVert, Viewport};
 use crate::raster::{
     PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon, raster_triangle,
@@ -631,7 +631,7 @@ impl Renderer {
                 .with_max_len(1)
                 .for_each(|(ty, out)| {
                     let mut guard = lock(scratch);
-                    let mut cache = ShadeCache::default();
+                    let mut cache: [ShadeCache; CACHE_WAYS] = Default::default();
                     let mut n = 0;
                     let (mut r_ns, mut s_ns) = (0u64, 0u64);
                     for tx in 0..grid.ntx {

@@ -297,6 +297,11 @@ impl Pending {
     }
 }
 
+/// Source triangles kept at once, direct-mapped by id: neighbouring samples of a fine mesh
+/// alternate between the two triangles of a quad (and the next quad's), which one entry
+/// would reload at every sample.
+pub(super) const CACHE_WAYS: usize = 4;
+
 /// Pass 2 and resolve of one tile into its band of the framebuffer: each visible sample is
 /// shaded once (Phong in batches of [`LANES`]), then each pixel is the mean of its S x S
 /// samples (uncovered ones count as the background), alpha the covered fraction.
@@ -310,7 +315,7 @@ pub(super) fn shade_tile(
     width: usize,
     ss: usize,
     bg: Vec3,
-    cache: &mut ShadeCache,
+    caches: &mut [ShadeCache; CACHE_WAYS],
 ) -> usize {
     let n = tile.len();
     let TileScratch {
@@ -343,6 +348,7 @@ pub(super) fn shade_tile(
                 FORWARD => put(k as u32, Vec3::new(a.y, a.z, a.w)),
                 _ => {
                     shaded += 1;
+                    let cache = &mut caches[id as usize % CACHE_WAYS];
                     if !batched {
                         let c = cache.shade(f, id, a);
                         put(k as u32, c);
