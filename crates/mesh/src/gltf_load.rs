@@ -41,9 +41,12 @@ fn err(path: &Path, element: impl Into<String>, message: impl Into<String>) -> M
 /// +Y up.
 ///
 /// Errors name the file and the element: unsupported required extensions (all listed), buffers
-/// shorter than their `byteLength` (truncated `.glb` or `.bin`), accessors out of their buffer
-/// view or of an unexpected type, indices out of range, non-finite positions, node cycles,
-/// and more triangles than `max_triangles` (checked before reading any vertex).
+/// shorter than their `byteLength` (truncated `.glb` or `.bin`), external buffers that are not
+/// regular files (only `byteLength` bytes are read), accessors out of their buffer view, missing
+/// or of an unexpected type, indices out of range, triangle lists whose vertex count is not a
+/// multiple of 3, non-finite positions, node cycles and hierarchies deeper than
+/// 256 levels, and more triangles than `max_triangles` (checked before reading any
+/// vertex).
 pub fn load_gltf(path: &Path, options: &LoadOptions) -> Result<Model, MeshError> {
     let bytes = read_file(path)?;
     let mut gltf = parse(path, &bytes)?;
