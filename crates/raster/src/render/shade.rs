@@ -335,7 +335,10 @@ pub(super) fn shade_tile(
         // with a vertex at 6e13 were NaN.
         let mut put = |slot: u32, c: Vec3| {
             color[slot as usize] = if c.is_finite() {
-                c.clamp(Vec3::splat(-super::MAX_RADIANCE), Vec3::splat(super::MAX_RADIANCE))
+                c.clamp(
+                    Vec3::splat(-super::MAX_RADIANCE),
+                    Vec3::splat(super::MAX_RADIANCE),
+                )
             } else {
                 Vec3::ZERO
             };
