@@ -6,19 +6,18 @@
 //!
 //! with `spec = max(R.V, 0)^n` or `max(N.H, 0)^n`, the same operations in the same order as
 //! [`Lighting::shade`], lane by lane: IEEE `sqrt`, `/` and `*` round the same in vector
-//! registers, so the lanes are the scalar results except for the powers. Lanes are independent
+//! registers, and both raise their powers the same way, so every lane is the scalar result to
+//! the bit. Lanes are independent
 //! and branch-free, so the compiler keeps them in SIMD registers and the long
 //! `sqrt` / `div` chains of neighbouring points overlap.
 //!
 //! # Precision of the powers
-//! `x^n` with an integer exponent `0 <= n <= 1024` (the usual specular exponents, and the
-//! attenuation exponents 1 and 2) is computed by repeated squaring, one rounding per multiply:
-//! its relative error is at most about `n * 2^-24` (`2.4e-6` at `n = 40`, `6.1e-5` at
-//! `n = 1024`), against libm's correctly rounded `powf`. Other exponents use `powf` lane by
-//! lane and are bit-identical to the scalar model.
+//! As in the scalar model: `x^n` with an integer exponent `0 <= n <= 1024` is computed by
+//! repeated squaring (relative error about `n * 2^-24`), other exponents by `powf` lane by lane.
 
 use glam::{BVec4A, Vec3, Vec4};
 
+use crate::power::squaring_exponent;
 use crate::{Light, Lighting, Material, SpecularModel};
 
 /// Points per batch.
@@ -26,9 +25,6 @@ pub const LANES: usize = 8;
 
 /// One value per lane.
 pub type Lanes = [f32; LANES];
-
-/// Largest integer exponent taken by repeated squaring (see the module's precision note).
-const MAX_SQUARING_EXPONENT: f32 = 1024.0;
 
 /// Eight shading points, one per lane: positions, normals and the tints that multiply `Ka`
 /// and `Kd` (vertex colours; 1 for none).
@@ -83,12 +79,6 @@ fn normalize_or_zero(x: Vec4, y: Vec4, z: Vec4) -> (Vec4, Vec4, Vec4) {
         Vec4::select(ok, y * rcp, Vec4::ZERO),
         Vec4::select(ok, z * rcp, Vec4::ZERO),
     )
-}
-
-/// Whether `e` is an integer that [`pow4`] raises by repeated squaring.
-#[inline]
-fn squaring_exponent(e: f32) -> Option<u32> {
-    ((0.0..=MAX_SQUARING_EXPONENT).contains(&e) && e == (e as u32) as f32).then_some(e as u32)
 }
 
 /// `x^e` per lane for `x >= 0`: repeated squaring for integer `e` in `0..=1024`

@@ -14,6 +14,11 @@
 //! model 2, and `p = 0, K = 0` (the default [`Attenuation`]) gives model 3. Nothing is clamped inside the
 //! model: values above 1 are left for the tone mapper.
 //!
+//! Powers (`(R.V)^n`, `(N.H)^n`, `d^p`, the spot's `(cos a)^e`) with an integer exponent up to 1024
+//! are raised by repeated squaring, with a relative error of about `n 2^-24` against a correctly
+//! rounded power; others use `powf`. The scalar model ([`Lighting::shade`]) and the eight-lane
+//! batch ([`Lighting::shade_batch`]) raise them the same way and give the same bits.
+//!
 //! ```
 //! use glam::Vec3;
 //! use illum_lighting::{Light, Lighting, Material};
@@ -40,6 +45,7 @@ mod error;
 mod light;
 mod material;
 mod model;
+mod power;
 
 pub use batch::{LANES, Lanes, PointBatch, pow_lanes};
 pub use error::LightingError;

@@ -27,7 +27,7 @@ impl Attenuation {
     #[inline]
     #[must_use]
     pub fn factor(&self, d: f32) -> f32 {
-        1.0 / (d.powf(self.p) + self.k)
+        1.0 / (crate::power::pow(d, self.p) + self.k)
     }
 
     /// Checks that `p` and `K` are finite and non-negative.
@@ -260,7 +260,7 @@ impl Light {
                 if cos_a < cos_cutoff {
                     return None;
                 }
-                let spot = cos_a.max(0.0).powf(exponent);
+                let spot = crate::power::pow(cos_a.max(0.0), exponent);
                 let radiance = intensity * (attenuation.factor(distance) * spot);
                 Some(Incidence {
                     l,

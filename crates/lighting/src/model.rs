@@ -166,7 +166,7 @@ pub fn phong_specular(n: Vec3, l: Vec3, v: Vec3, exponent: f32) -> f32 {
     if n.dot(l) <= 0.0 {
         return 0.0;
     }
-    reflect(l, n).dot(v).max(0.0).powf(exponent)
+    crate::power::pow(reflect(l, n).dot(v).max(0.0), exponent)
 }
 
 /// Blinn's specular term `max(N.H, 0)^n` with `H = normalize(L + V)`, zero where `N.L <= 0`.
@@ -183,5 +183,5 @@ pub fn blinn_specular(n: Vec3, l: Vec3, v: Vec3, exponent: f32) -> f32 {
     if h == Vec3::ZERO {
         return 0.0;
     }
-    n.dot(h).max(0.0).powf(exponent)
+    crate::power::pow(n.dot(h).max(0.0), exponent)
 }

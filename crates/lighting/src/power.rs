@@ -1,0 +1,60 @@
+//! The powers of the model, `x^e`, computed one way everywhere so that the scalar model and the
+//! eight-lane batch give the same bits.
+//!
+//! An integer exponent `0 <= e <= 1024` (the usual specular exponents, spot exponents and the
+//! attenuation exponents 1 and 2) is raised by repeated squaring, one rounding per multiply: the
+//! relative error is at most about `e * 2^-24` (`2.4e-6` at `e = 40`, `6.1e-5` at `e = 1024`)
+//! against a correctly rounded power, and it is several times faster than libm's `powf`. Other
+//! exponents use `powf`. `x^0 = 1` for every `x`, including 0, as with `powf`.
+
+/// Largest integer exponent taken by repeated squaring.
+pub(crate) const MAX_SQUARING_EXPONENT: f32 = 1024.0;
+
+/// The exponent as an integer, when `e` is one that is raised by repeated squaring.
+#[inline]
+pub(crate) fn squaring_exponent(e: f32) -> Option<u32> {
+    ((0.0..=MAX_SQUARING_EXPONENT).contains(&e) && e == (e as u32) as f32).then_some(e as u32)
+}
+
+/// `x^e` for `x >= 0`: repeated squaring for integer `e` in `0..=1024`, `powf` otherwise.
+#[inline]
+#[must_use]
+pub(crate) fn pow(x: f32, e: f32) -> f32 {
+    let Some(mut k) = squaring_exponent(e) else {
+        return x.powf(e);
+    };
+    let mut result = 1.0;
+    let mut base = x;
+    while k != 0 {
+        if k & 1 != 0 {
+            result *= base;
+        }
+        k >>= 1;
+        if k != 0 {
+            base *= base;
+        }
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pow;
+
+    #[test]
+    fn integer_powers_are_close_to_powf_and_exact_where_they_can_be() {
+        assert_eq!(pow(0.0, 0.0), 1.0);
+        assert_eq!(pow(0.5, 3.0), 0.125);
+        assert_eq!(pow(2.0, 10.0), 1024.0);
+        for e in [1.0f32, 5.0, 20.0, 50.0, 200.0, 1024.0] {
+            for x in [0.1f32, 0.5, 0.9, 0.999, 1.0] {
+                let exact = f64::from(x).powf(f64::from(e));
+                let got = f64::from(pow(x, e));
+                let bound = f64::from(e) * 2f64.powi(-23) * exact + f64::from(f32::MIN_POSITIVE);
+                assert!((got - exact).abs() <= bound, "{x}^{e}: {got} vs {exact}");
+            }
+        }
+        // Non-integer exponents are libm's.
+        assert_eq!(pow(0.7, 2.5), 0.7f32.powf(2.5));
+    }
+}
