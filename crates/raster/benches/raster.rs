@@ -7,84 +7,19 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
 use illum_lighting::{Light, Lighting, Material, SpecularModel};
-use illum_raster::{Camera, DrawMesh, Primitives, Renderer, Settings, ShadingMode, StageTimes};
+use illum_raster::{Camera, Renderer, Settings, ShadingMode, StageTimes};
 use std::time::Duration;
 
 /// Picks one stage's time.
 type Pick = fn(&StageTimes) -> Duration;
 
-/// UV sphere of radius 1: `segments` around, `segments / 2` rings, outward counter-clockwise.
-fn uv_sphere(segments: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let (s, t) = (segments, segments / 2);
-    let mut pos = vec![Vec3::Y];
-    for i in 1..t {
-        let theta = std::f32::consts::PI * i as f32 / t as f32;
-        for j in 0..s {
-            let phi = std::f32::consts::TAU * j as f32 / s as f32;
-            pos.push(Vec3::new(
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                theta.sin() * phi.sin(),
-            ));
-        }
-    }
-    pos.push(Vec3::NEG_Y);
-    let ring = |i: u32, j: u32| 1 + (i - 1) * s + j % s;
-    let south = pos.len() as u32 - 1;
-    let mut tris = Vec::new();
-    for j in 0..s {
-        tris.push([0, ring(1, j), ring(1, j + 1)]);
-        tris.push([south, ring(t - 1, j + 1), ring(t - 1, j)]);
-        for i in 1..t - 1 {
-            let (a, b, c, d) = (
-                ring(i, j),
-                ring(i, j + 1),
-                ring(i + 1, j),
-                ring(i + 1, j + 1),
-            );
-            tris.push([a, c, b]);
-            tris.push([b, c, d]);
-        }
-    }
-    for t in &mut tris {
-        let [a, b, c] = t.map(|i| pos[i as usize]);
-        if (b - a).cross(c - a).dot(a + b + c) < 0.0 {
-            t.swap(1, 2);
-        }
-    }
-    (pos, tris)
-}
+// The benchmark's sphere is the tests' sphere, so both measure and check the same geometry.
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 fn bench(c: &mut Criterion) {
-    let (positions, triangles) = uv_sphere(1000);
-    let normals = positions.clone();
-    let source_face: Vec<u32> = (0..triangles.len() as u32).collect();
-    let face_normals: Vec<Vec3> = triangles
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| positions[i as usize]);
-            (b - a).cross(c - a).normalize_or_zero()
-        })
-        .collect();
-    let face_centroids: Vec<Vec3> = triangles
-        .iter()
-        .map(|t| t.iter().map(|&i| positions[i as usize]).sum::<Vec3>() / 3.0)
-        .collect();
-    let face_materials = vec![0u32; triangles.len()];
-    let materials = [Material::default()];
-    let mesh = DrawMesh {
-        positions: &positions,
-        normals: &normals,
-        colors: None,
-        primitives: Primitives::Triangles {
-            triangles: &triangles,
-            source_face: &source_face,
-        },
-        face_normals: &face_normals,
-        face_centroids: &face_centroids,
-        face_materials: &face_materials,
-        materials: &materials,
-    };
+    let sphere = common::uv_sphere(1000, Material::default());
+    let mesh = sphere.mesh();
     let camera = Camera {
         eye: Vec3::new(0.0, 0.0, 2.7),
         ..Camera::default()
