@@ -108,6 +108,9 @@ fn render(a: &RenderArgs) -> Result<(), CliError> {
         let image = prepared
             .render_with_progress(&mut renderer, &|done, total| progress.update(done, total))?;
         progress.finish();
+        for note in prepared.notes() {
+            eprintln!("illum: note: {}: {note}", a.input.display());
+        }
         Ok((image, prepared.triangle_count()))
     })?;
     let elapsed = start.elapsed();

@@ -1008,6 +1008,13 @@ impl Prepared {
         self.info.clone()
     }
 
+    /// What the loaders and the material mapping skipped or changed (unused primitives, textures
+    /// that could not be used, ...), one sentence each; empty for most scenes.
+    #[must_use]
+    pub fn notes(&self) -> &[String] {
+        &self.info.notes
+    }
+
     /// Image width.
     #[must_use]
     pub fn width(&self) -> u32 {
