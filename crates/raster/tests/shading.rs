@@ -33,6 +33,40 @@ fn points(p: &[(f64, f64)]) -> Vec<Vec3> {
 }
 
 /// The centre of a sphere lit head-on: `I = Ka Ia + Il Kd + Il Ks` (N = L = V there).
+/// Renders the two faces of `geo` flat and checks that every covered pixel has exactly the
+/// model's value at one face's centroid with its face normal, and that both faces show.
+fn check_two_flat_faces(geo: &Geo, lighting: &Lighting, camera: &Camera) -> Renderer {
+    let want: Vec<Vec3> = (0..2)
+        .map(|f| {
+            lighting.shade(
+                &geo.materials[0],
+                geo.face_centroids[f],
+                geo.face_normals[f],
+                camera.eye,
+            )
+        })
+        .collect();
+    assert!((want[0] - want[1]).length() > 0.01);
+    let mut r = Renderer::new();
+    let frame = r
+        .render(
+            camera,
+            lighting,
+            &[geo.mesh()],
+            &settings(ShadingMode::Flat),
+        )
+        .unwrap();
+    let mut seen = [0; 2];
+    for p in frame.pixels().iter().filter(|p| p[3] == 1.0) {
+        let c = rgb(*p);
+        let f = usize::from((c - want[0]).length() > (c - want[1]).length());
+        assert!((c - want[f]).abs().max_element() < 1e-6, "{c} vs {want:?}");
+        seen[f] += 1;
+    }
+    assert!(seen[0] > 300 && seen[1] > 300, "{seen:?}");
+    r
+}
+
 #[test]
 fn sphere_centre_by_hand() {
     let m = Material::new(
@@ -109,34 +143,7 @@ fn flat_is_one_colour_per_polygon() {
         lights: vec![Light::point(Vec3::new(0.5, 1.0, 1.0), Vec3::ONE)],
         specular: SpecularModel::Blinn,
     };
-    let want: Vec<Vec3> = (0..2)
-        .map(|f| {
-            lighting.shade(
-                &geo.materials[0],
-                geo.face_centroids[f],
-                geo.face_normals[f],
-                camera.eye,
-            )
-        })
-        .collect();
-    assert!((want[0] - want[1]).length() > 0.01);
-    let mut r = Renderer::new();
-    let frame = r
-        .render(
-            &camera,
-            &lighting,
-            &[geo.mesh()],
-            &settings(ShadingMode::Flat),
-        )
-        .unwrap();
-    let mut seen = [0; 2];
-    for p in frame.pixels().iter().filter(|p| p[3] == 1.0) {
-        let c = rgb(*p);
-        let f = usize::from((c - want[0]).length() > (c - want[1]).length());
-        assert!((c - want[f]).abs().max_element() < 1e-6, "{c} vs {want:?}");
-        seen[f] += 1;
-    }
-    assert!(seen[0] > 300 && seen[1] > 300, "{seen:?}");
+    check_two_flat_faces(&geo, &lighting, &camera);
 }
 
 /// The lecture's point: on a 12-segment sphere a highlight centred inside one face is missed by
@@ -671,33 +678,6 @@ fn flat_polygons_one_colour_each() {
         ..Lighting::default()
     };
     let camera = flat_camera();
-    let want: Vec<Vec3> = (0..2)
-        .map(|f| {
-            lighting.shade(
-                &geo.materials[0],
-                geo.face_centroids[f],
-                geo.face_normals[f],
-                camera.eye,
-            )
-        })
-        .collect();
-    assert!((want[0] - want[1]).length() > 0.01);
-    let mut r = Renderer::new();
-    let frame = r
-        .render(
-            &camera,
-            &lighting,
-            &[geo.mesh()],
-            &settings(ShadingMode::Flat),
-        )
-        .unwrap();
-    let mut seen = [0; 2];
-    for p in frame.pixels().iter().filter(|p| p[3] == 1.0) {
-        let c = rgb(*p);
-        let f = usize::from((c - want[0]).length() > (c - want[1]).length());
-        assert!((c - want[f]).abs().max_element() < 1e-6, "{c} vs {want:?}");
-        seen[f] += 1;
-    }
-    assert!(seen[0] > 300 && seen[1] > 300, "{seen:?}");
+    let r = check_two_flat_faces(&geo, &lighting, &camera);
     assert_eq!(r.stats().triangles_drawn, 2);
 }
