@@ -329,6 +329,60 @@ fn bench_prints_exactly_one_line() {
 }
 
 #[test]
+fn bench_stages_add_one_line_of_stage_medians() {
+    let dir = scratch(&[("scene.toml", GOOD_SCENE.as_bytes().to_vec())]);
+    let (stdout, _) = ok(
+        dir.path(),
+        &[
+            "bench",
+            "scene.toml",
+            "--frames",
+            "3",
+            "--threads",
+            "1",
+            "--stages",
+        ],
+    );
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 2, "{stdout}");
+    let (head, rest) = lines[1].split_once(' ').expect("a label and fields");
+    assert_eq!(head, "stages");
+    let fields: Vec<(&str, f64)> = rest
+        .split(' ')
+        .map(|kv| {
+            let (k, v) = kv.split_once('=').expect("key=value");
+            (k, v.parse().expect("a number"))
+        })
+        .collect();
+    let keys: Vec<&str> = fields.iter().map(|(k, _)| *k).collect();
+    assert_eq!(
+        keys,
+        [
+            "geometry_ms",
+            "binning_ms",
+            "lighting_ms",
+            "tiles_ms",
+            "raster_busy_ms",
+            "shading_busy_ms"
+        ]
+    );
+    let median: f64 = lines[0]
+        .split(' ')
+        .find_map(|kv| kv.strip_prefix("median_ms="))
+        .unwrap()
+        .parse()
+        .unwrap();
+    // The four wall-clock stages run one after the other inside the timed frame.
+    let wall: f64 = fields[..4].iter().map(|(_, v)| v).sum();
+    assert!(fields.iter().all(|(_, v)| *v >= 0.0), "{stdout}");
+    assert!(fields[3].1 > 0.0, "the tiles take time: {stdout}");
+    assert!(
+        wall <= median * 1.5 + 0.1,
+        "{wall} ms of stages in a {median} ms frame"
+    );
+}
+
+#[test]
 fn a_failed_write_keeps_the_previous_files() {
     // The second output's name is too long for the file system (256 bytes): every earlier
     // output is staged, the renames stop at the failing one, and the old a.png survives intact.

@@ -82,6 +82,10 @@ pub struct BenchArgs {
     /// Worker threads (default: one per core).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,
+    /// Also print the median time of each stage of a rasterized frame (geometry, binning,
+    /// lighting, tiles; raster and shading summed over the threads).
+    #[arg(long)]
+    pub stages: bool,
     /// Scene overrides.
     #[command(flatten)]
     pub frame: FrameArgs,

@@ -151,12 +151,31 @@ fn bench(a: &BenchArgs) -> Result<(), CliError> {
         let first = prepared.render(&mut renderer)?;
         let pixels = u64::from(first.width()) * u64::from(first.height());
         drop(first);
+        // A rasterized frame is timed without the copy into an `Image` (what a preview loop
+        // pays); a path-traced one returns its image.
+        let raster = prepared.render_spec().method == RenderMethod::Raster;
         let mut times = Vec::with_capacity(a.frames as usize);
+        let mut stages: [Vec<f64>; 6] = Default::default();
         for _ in 0..a.frames {
             let t = Instant::now();
-            let image = prepared.render(&mut renderer)?;
+            if raster {
+                prepared.raster_frame(&mut renderer)?;
+            } else {
+                drop(prepared.render(&mut renderer)?);
+            }
             times.push(millis(t.elapsed()));
-            drop(image);
+            let s = renderer.stage_times();
+            let parts = [
+                s.geometry,
+                s.binning,
+                s.lighting,
+                s.tiles,
+                s.raster_busy,
+                s.shading_busy,
+            ];
+            for (v, d) in stages.iter_mut().zip(parts) {
+                v.push(millis(d));
+            }
         }
         progress.finish();
         let s = Summary::of(&mut times);
@@ -168,6 +187,12 @@ fn bench(a: &BenchArgs) -> Result<(), CliError> {
             s.max,
             prepared.triangle_count()
         );
+        if a.stages && raster {
+            let [g, b, l, t, r, sh] = stages.each_mut().map(|v| Summary::of(v).median);
+            println!(
+                "stages geometry_ms={g:.3} binning_ms={b:.3} lighting_ms={l:.3} tiles_ms={t:.3} raster_busy_ms={r:.3} shading_busy_ms={sh:.3}"
+            );
+        }
         Ok(())
     })
 }

@@ -10,7 +10,7 @@ use glam::{Mat4, Vec3, Vec4};
 use illum_lighting::{Lighting, Material};
 use rayon::prelude::*;
 
-use self::shade::{CACHE_WAYS, Pending, ShadeCache, shade_tile};
+use self::shade::{CACHE_WAYS, Pending, ShadeCache, resolve_tile, shade_tile};
 use crate::clip::{ClipVert, ScreenVert, Viewport};
 use crate::raster::{
     PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon, raster_triangle,
@@ -639,7 +639,8 @@ impl Renderer {
                         let t0 = Instant::now();
                         n += raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, false);
                         let t1 = Instant::now();
-                        n += shade_tile(&mut guard, &frame, &tile, out, width, s, bg, &mut cache);
+                        n += shade_tile(&mut guard, &frame, &tile, &mut cache);
+                        resolve_tile(&guard, &tile, out, width, s, bg);
                         let t2 = Instant::now();
                         r_ns += (t1 - t0).as_nanos() as u64;
                         s_ns += (t2 - t1).as_nanos() as u64;

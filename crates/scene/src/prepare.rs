@@ -12,7 +12,7 @@ use illum_lighting::Incidence;
 use illum_lighting::{Light, Lighting, Material};
 use illum_mesh::{Aabb, LoadOptions, Mesh, Model, ModelMaterial, shapes};
 use illum_raster::{
-    Camera, DrawMesh, Primitives, Renderer, Settings, Surface, Texture, Visibility,
+    Camera, DrawMesh, Framebuffer, Primitives, Renderer, Settings, Surface, Texture, Visibility,
 };
 use illum_trace::{Normalization, PathCamera, PathScene, PathSettings, ShadowTester, TriangleBvh};
 
@@ -879,6 +879,19 @@ impl Prepared {
         {
             return self.trace(scene, camera, progress);
         }
+        let frame = self.raster_frame(renderer)?;
+        progress(1, 1);
+        Image::from_pixels(frame.width(), frame.height(), frame.pixels().to_vec())
+            .map_err(|e| SceneError::input(&self.origin, e.to_string()))
+    }
+
+    /// Rasterizes one frame, whatever the scene's `[render] method`, and lends `renderer`'s
+    /// framebuffer: linear RGB with alpha = coverage, row 0 on top. Nothing is copied, so a
+    /// caller that renders many frames (a benchmark, a preview loop) pays for the frame only.
+    pub fn raster_frame<'r>(
+        &self,
+        renderer: &'r mut Renderer,
+    ) -> Result<&'r Framebuffer, SceneError> {
         let meshes: Vec<DrawMesh<'_>> = self.objects.iter().map(Object::draw).collect();
         let bvh = match &self.tracer {
             Tracer::Shadows(bvh) => Some(bvh),
@@ -919,9 +932,7 @@ impl Prepared {
                 file: self.origin.clone(),
                 source,
             })?;
-        progress(1, 1);
-        Image::from_pixels(frame.width(), frame.height(), frame.pixels().to_vec())
-            .map_err(|e| SceneError::input(&self.origin, e.to_string()))
+        Ok(frame)
     }
 
     /// The path-traced frame, whatever the scene's method (the BVH and the path scene are built

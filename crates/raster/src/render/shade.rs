@@ -302,19 +302,12 @@ impl Pending {
 /// would reload at every sample.
 pub(super) const CACHE_WAYS: usize = 4;
 
-/// Pass 2 and resolve of one tile into its band of the framebuffer: each visible sample is
-/// shaded once (Phong in batches of [`LANES`]), then each pixel is the mean of its S x S
-/// samples (uncovered ones count as the background), alpha the covered fraction.
-/// Returns the number of samples shaded.
-#[allow(clippy::too_many_arguments)]
+/// Pass 2 of one tile: the colour of each visible sample into `s.color`, each shaded once
+/// (Phong in batches of [`LANES`]). Returns the number of samples shaded.
 pub(super) fn shade_tile(
     s: &mut TileScratch,
     f: &Frame<'_, '_>,
     tile: &Tile,
-    out: &mut [[f32; 4]],
-    width: usize,
-    ss: usize,
-    bg: Vec3,
     caches: &mut [ShadeCache; CACHE_WAYS],
 ) -> usize {
     let n = tile.len();
@@ -371,6 +364,20 @@ pub(super) fn shade_tile(
         }
         pending.flush(lighting, eye, &mut put);
     }
+    shaded
+}
+
+/// The resolve of one tile into its band of the framebuffer: each pixel is the mean of its
+/// S x S samples' colours (uncovered ones count as the background), alpha the covered fraction.
+pub(super) fn resolve_tile(
+    s: &TileScratch,
+    tile: &Tile,
+    out: &mut [[f32; 4]],
+    width: usize,
+    ss: usize,
+    bg: Vec3,
+) {
+    let TileScratch { ids, color, .. } = s;
     let tw = tile.width();
     let px0 = tile.x0 as usize / ss;
     let px1 = tile.x1 as usize / ss;
@@ -388,7 +395,7 @@ pub(super) fn shade_tile(
                 };
             }
         }
-        return shaded;
+        return;
     }
     let inv = 1.0 / (ss * ss) as f32;
     for py in 0..rows {
@@ -409,5 +416,4 @@ pub(super) fn shade_tile(
             out[py * width + px] = [c.x, c.y, c.z, covered as f32 * inv];
         }
     }
-    shaded
 }
