@@ -83,6 +83,8 @@ pub(crate) struct TileScratch {
     pub ids: Vec<u32>,
     /// Pass 2: the colour of each sample.
     pub color: Vec<Vec3>,
+    /// Pass 2: the tile's Phong points, in batches.
+    pub gathered: Vec<crate::render::Gathered>,
     edges: Vec<PEdge>,
     active: Vec<u32>,
     xings: Vec<Crossing>,

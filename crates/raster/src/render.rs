@@ -2,6 +2,8 @@
 
 mod shade;
 
+pub(crate) use self::shade::Gathered;
+
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU8, AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};

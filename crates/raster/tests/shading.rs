@@ -681,3 +681,102 @@ fn flat_polygons_one_colour_each() {
     let r = check_two_flat_faces(&geo, &lighting, &camera);
     assert_eq!(r.stats().triangles_drawn, 2);
 }
+
+/// Every light visible: the visibility hook's sample-by-sample path.
+struct AllVisible;
+
+impl Visibility for AllVisible {
+    fn visible(&self, _: Vec3, _: Vec3, _: usize, _: &Incidence) -> bool {
+        true
+    }
+}
+
+/// Pass 2 takes three paths: groups of four samples on one triangle (one SIMD operation per
+/// quantity), groups over several triangles (lane by lane), and sample by sample (always
+/// taken with a visibility hook). They must agree to the bit, or the image would depend on
+/// where a triangle edge falls against the groups. Odd widths put partial groups at the
+/// right edge; a second material and vertex colours split groups and batches.
+#[test]
+fn grouped_batched_and_sample_by_sample_shading_agree_to_the_bit() {
+    let mut geo = uv_sphere(
+        24,
+        Material::new(
+            Vec3::new(0.3, 0.2, 0.1),
+            Vec3::new(0.7, 0.5, 0.3),
+            Vec3::splat(0.5),
+            40.0,
+        ),
+    );
+    geo.materials.push(Material::new(
+        Vec3::splat(0.1),
+        Vec3::new(0.2, 0.6, 0.9),
+        Vec3::splat(0.3),
+        7.5,
+    ));
+    for (t, m) in geo.face_materials.iter_mut().enumerate() {
+        *m = u32::from(t % 7 < 2);
+    }
+    let tinted = {
+        let mut g = geo.clone();
+        g.colors = Some(
+            g.positions
+                .iter()
+                .map(|p| (*p * 0.5 + 0.5).clamp(Vec3::ZERO, Vec3::ONE))
+                .collect(),
+        );
+        g
+    };
+    let camera = Camera {
+        eye: Vec3::new(0.3, 0.4, 2.6),
+        target: Vec3::ZERO,
+        ..Camera::default()
+    };
+    for specular in [SpecularModel::Blinn, SpecularModel::Phong] {
+        let lighting = Lighting {
+            ambient: Vec3::splat(0.2),
+            lights: vec![
+                Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE),
+                Light::directional(Vec3::new(0.3, -1.0, -0.2).normalize(), Vec3::splat(0.4)),
+            ],
+            specular,
+        };
+        for (mesh, (w, h, samples)) in [
+            (&geo, (37, 29, 1)),
+            (&tinted, (64, 48, 1)),
+            (&geo, (30, 22, 2)),
+        ] {
+            let s = Settings {
+                width: w,
+                height: h,
+                samples,
+                shading: ShadingMode::Phong,
+                cull_backfaces: true,
+                ..Settings::default()
+            };
+            let mut r = Renderer::new();
+            let batched = r
+                .render(&camera, &lighting, &[mesh.mesh()], &s)
+                .unwrap()
+                .pixels()
+                .to_vec();
+            let shaded = r.stats().samples_shaded;
+            let single = r
+                .render_with_visibility(&camera, &lighting, &[mesh.mesh()], &s, &AllVisible)
+                .unwrap()
+                .pixels()
+                .to_vec();
+            assert_eq!(r.stats().samples_shaded, shaded);
+            assert!(
+                shaded > (w * h) as usize / 3,
+                "the sphere fills the frame: {shaded}"
+            );
+            for (i, (a, b)) in batched.iter().zip(&single).enumerate() {
+                assert_eq!(
+                    a.map(f32::to_bits),
+                    b.map(f32::to_bits),
+                    "{specular:?} {w}x{h}x{samples} pixel {i}: {a:?} vs {b:?}"
+                );
+            }
+        }
+    }
+}

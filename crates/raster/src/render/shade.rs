@@ -12,7 +12,7 @@
 //! from the triangle's plane equations of `b / w` and `1 / w`), and the texel multiplying the
 //! tint handed to [`PointBatch::set`].
 
-use glam::{Vec3, Vec3A, Vec4};
+use glam::{Mat4, Vec3, Vec3A, Vec4};
 use illum_lighting::{LANES, Lighting, Material, PointBatch};
 
 use crate::texture::UvSetup;
@@ -83,23 +83,27 @@ impl ShadeCache {
                     self.c[k] = f.shader.shade(&diffuse, p, n).into();
                     self.spec[k] = f.shader.shade(&specular, p, n).into();
                 }
+                self.c = edges(self.c);
+                self.spec = edges(self.spec);
             }
             ShadingMode::Flat => {
                 self.flat = f.face_colors[info.face_base + source_face[t] as usize];
             }
             ShadingMode::Gouraud => {
-                self.c = match info.corner_base {
-                    Some(base) => f.corner_colors[base + t],
-                    None => tri.map(|v| f.vert_colors[info.vert_base + v as usize]),
-                }
-                .map(Vec3A::from);
+                self.c = edges(
+                    match info.corner_base {
+                        Some(base) => f.corner_colors[base + t],
+                        None => tri.map(|v| f.vert_colors[info.vert_base + v as usize]),
+                    }
+                    .map(Vec3A::from),
+                );
             }
             ShadingMode::Phong => {
-                self.p = tri.map(|v| mesh.positions[v as usize].into());
-                self.n = tri.map(|v| mesh.normals[v as usize].into());
+                self.p = edges(tri.map(|v| mesh.positions[v as usize].into()));
+                self.n = edges(tri.map(|v| mesh.normals[v as usize].into()));
                 self.tinted = mesh.colors.is_some();
                 if let Some(colors) = mesh.colors {
-                    self.c = tri.map(|v| colors[v as usize].into());
+                    self.c = edges(tri.map(|v| colors[v as usize].into()));
                 }
                 let index = match info.uniform {
                     Some(index) => index,
@@ -157,36 +161,47 @@ impl ShadeCache {
         }
     }
 
-    /// The barycentrics of a sample: `b1 = (b1/w) / (1/w)`, `b2` likewise, `b0 = 1 - b1 - b2`.
+    /// Makes this entry hold primitive `id`.
     #[inline]
-    fn weights(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (f32, f32, f32) {
+    fn ensure(&mut self, f: &Frame<'_, '_>, id: u32) {
         if !self.valid || self.id != id {
             self.load(f, id);
         }
+    }
+
+    /// The barycentrics `(b1, b2)` of a sample: `b1 = (b1/w) / (1/w)`, `b2` likewise.
+    #[inline]
+    fn weights(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (f32, f32) {
+        self.ensure(f, id);
         let inv_q = 1.0 / a.w;
-        let (b1, b2) = (a.y * inv_q, a.z * inv_q);
-        (1.0 - b1 - b2, b1, b2)
+        (a.y * inv_q, a.z * inv_q)
     }
 
     /// Phong's interpolated point: `p = sum b_i p_i`, `n = sum b_i N_i` (not yet renormalized)
     /// and the tint `c = sum b_i c_i` (1 without vertex colours).
-    // Not inlined, this costs a call per lane group in the hottest loop.
+    // Not inlined, this costs a call per sample in the hottest loop.
     #[allow(clippy::inline_always)]
     #[inline(always)]
-    fn phong_point(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (Vec3, Vec3, Vec3) {
-        let (b0, b1, b2) = self.weights(f, id, a);
-        let p = self.p[0] * b0 + self.p[1] * b1 + self.p[2] * b2;
-        let n = self.n[0] * b0 + self.n[1] * b1 + self.n[2] * b2;
+    fn phong_point(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (Vec3A, Vec3A, Vec3) {
+        let (b1, b2) = self.weights(f, id, a);
+        self.point_at(f, a, b1, b2)
+    }
+
+    /// [`ShadeCache::phong_point`] of the loaded triangle at barycentrics `(b1, b2)`.
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
+    fn point_at(&self, f: &Frame<'_, '_>, a: Vec4, b1: f32, b2: f32) -> (Vec3A, Vec3A, Vec3) {
+        let p = lerp3(&self.p, b1, b2);
+        let n = lerp3(&self.n, b1, b2);
         let t = if self.textured {
             self.texel(f, a)
         } else {
             Vec3::ONE
         };
         if !self.tinted {
-            return (p.into(), n.into(), t);
+            return (p, n, t);
         }
-        let c = self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2;
-        (p.into(), n.into(), Vec3::from(c) * t)
+        (p, n, Vec3::from(lerp3(&self.c, b1, b2)) * t)
     }
 
     /// Pass 2 for one sample without the batch: the shading mode's colour.
@@ -202,12 +217,12 @@ impl ShadeCache {
                 }
             }
             ShadingMode::Gouraud => {
-                let (b0, b1, b2) = self.weights(f, id, a);
-                let c = Vec3::from(self.c[0] * b0 + self.c[1] * b1 + self.c[2] * b2);
+                let (b1, b2) = self.weights(f, id, a);
+                let c = Vec3::from(lerp3(&self.c, b1, b2));
                 if !self.textured {
                     return c;
                 }
-                let s = self.spec[0] * b0 + self.spec[1] * b1 + self.spec[2] * b2;
+                let s = lerp3(&self.spec, b1, b2);
                 c * self.texel(f, a) + Vec3::from(s)
             }
             ShadingMode::Phong => {
@@ -217,10 +232,25 @@ impl ShadeCache {
                 } else {
                     self.material
                 };
-                f.shader.shade(&m, p, n.normalize_or_zero())
+                f.shader
+                    .shade(&m, p.into(), Vec3::from(n).normalize_or_zero())
             }
         }
     }
+}
+
+/// A triangle's corner values as `[v0, v1 - v0, v2 - v0]`, the form [`lerp3`] interpolates.
+#[inline]
+fn edges(v: [Vec3A; 3]) -> [Vec3A; 3] {
+    [v[0], v[1] - v[0], v[2] - v[0]]
+}
+
+/// Linear interpolation over a triangle in the barycentrics `(b1, b2)`:
+/// `v = v0 + b1 (v1 - v0) + b2 (v2 - v0)`, which is `b0 v0 + b1 v1 + b2 v2` with
+/// `b0 = 1 - b1 - b2` (two multiplies per component instead of three), `e` from [`edges`].
+#[inline]
+fn lerp3(e: &[Vec3A; 3], b1: f32, b2: f32) -> Vec3A {
+    e[0] + e[1] * b1 + e[2] * b2
 }
 
 /// Up to [`LANES`] points of one material waiting for [`Lighting::shade_batch`], and the
@@ -300,10 +330,72 @@ impl Pending {
 /// Source triangles kept at once, direct-mapped by id: neighbouring samples of a fine mesh
 /// alternate between the two triangles of a quad (and the next quad's), which one entry
 /// would reload at every sample.
-pub(super) const CACHE_WAYS: usize = 4;
+pub(super) const CACHE_WAYS: usize = 16;
 
-/// Pass 2 of one tile: the colour of each visible sample into `s.color`, each shaded once
-/// (Phong in batches of [`LANES`]). Returns the number of samples shaded.
+/// Samples per group: four neighbours in a row, gathered and stored with one SIMD operation
+/// per quantity when they show the same triangle.
+const GROUP: usize = 4;
+
+/// Two groups of [`GROUP`] Phong points of one material (lanes `0..4` and `4..8` of
+/// `points`) and where the groups start in the tile.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Gathered {
+    points: PointBatch,
+    start: [u32; 2],
+    groups: usize,
+    material: Material,
+    key: (u32, u32),
+}
+
+/// A sample's colour as stored: non-finite becomes black and the magnitude is capped, so the
+/// resolve's sums stay finite. Found by fuzzing: Gouraud colours extrapolated by the weights
+/// of a near-clipped triangle with a vertex at 6e13 were NaN.
+#[inline]
+fn stored(c: Vec3) -> Vec3 {
+    if c.is_finite() {
+        c.clamp(
+            Vec3::splat(-super::MAX_RADIANCE),
+            Vec3::splat(super::MAX_RADIANCE),
+        )
+    } else {
+        Vec3::ZERO
+    }
+}
+
+/// [`stored`] on four colours in channel lanes.
+#[inline]
+fn stored4(c: [Vec4; 3]) -> [Vec4; 3] {
+    let finite = c[0].is_finite_mask() & c[1].is_finite_mask() & c[2].is_finite_mask();
+    let cap = Vec4::splat(super::MAX_RADIANCE);
+    c.map(|v| Vec4::select(finite, v.clamp(-cap, cap), Vec4::ZERO))
+}
+
+/// The barycentrics `(b1, b2)` of four samples from their `(z, b1/w, b2/w, 1/w)`, as
+/// [`ShadeCache::weights`] computes them lane by lane.
+#[inline]
+fn weights4(a: &[Vec4]) -> (Vec4, Vec4) {
+    let t = Mat4::from_cols(a[0], a[1], a[2], a[3]).transpose();
+    let inv_q = Vec4::ONE / t.w_axis;
+    (t.y_axis * inv_q, t.z_axis * inv_q)
+}
+
+/// [`lerp3`] at four samples, per component: `v = v0 + b1 (v1 - v0) + b2 (v2 - v0)`.
+#[inline]
+fn lerp3x4(e: &[Vec3A; 3], b1: Vec4, b2: Vec4) -> [Vec4; 3] {
+    [0, 1, 2].map(|c| Vec4::splat(e[0][c]) + Vec4::splat(e[1][c]) * b1 + Vec4::splat(e[2][c]) * b2)
+}
+
+/// Pass 2 of one tile: the colour of each visible sample into `s.color`, each shaded once.
+/// Returns the number of samples shaded.
+///
+/// The tile is walked in groups of four neighbouring samples of a row. A group whose samples
+/// all show one untextured triangle (most of them, but at edges) is interpolated with one SIMD
+/// operation per quantity; other groups sample by sample. Phong without a visibility hook
+/// then runs in two phases, so that the model's long chains of `sqrt` and `/` run back to back
+/// in SIMD registers: *gather* puts the interpolated `p`, `N` and tint of two groups of one
+/// material into a batch (structure of arrays), then *shade* evaluates every batch with
+/// [`Lighting::shade_batch`] and stores its colours. Both phases compute the same bits as the
+/// sample-by-sample path, so the image does not depend on which path a sample took.
 pub(super) fn shade_tile(
     s: &mut TileScratch,
     f: &Frame<'_, '_>,
@@ -311,60 +403,230 @@ pub(super) fn shade_tile(
     caches: &mut [ShadeCache; CACHE_WAYS],
 ) -> usize {
     let n = tile.len();
+    let tw = tile.width();
     let TileScratch {
-        zpq, ids, color, ..
+        zpq,
+        ids,
+        color,
+        gathered,
+        ..
     } = s;
-    color.clear();
-    color.resize(n, Vec3::ZERO);
+    // Only covered samples are written and read: the buffer is not cleared between tiles.
+    if color.len() < n {
+        color.resize(n, Vec3::ZERO);
+    }
+    let mode = f.settings.shading;
+    let batched = f.batch && mode == ShadingMode::Phong;
     let mut shaded = 0;
-    let batched = f.batch && f.settings.shading == ShadingMode::Phong;
-    let lighting = f.shader.lighting;
-    let eye = f.shader.eye;
-    let mut pending = Pending::default();
-    {
-        // The one place every sample's colour passes (deferred, batched, forward): non-finite
-        // becomes black and the magnitude is capped, so the resolve's sums stay finite. Found
-        // by fuzzing: Gouraud colours extrapolated by the weights of a near-clipped triangle
-        // with a vertex at 6e13 were NaN.
-        let mut put = |slot: u32, c: Vec3| {
-            color[slot as usize] = if c.is_finite() {
-                c.clamp(
-                    Vec3::splat(-super::MAX_RADIANCE),
-                    Vec3::splat(super::MAX_RADIANCE),
-                )
-            } else {
-                Vec3::ZERO
-            };
-        };
-        for k in 0..n {
-            let id = ids[k];
-            let a = zpq[k];
-            match id {
-                EMPTY => {}
-                FORWARD => put(k as u32, Vec3::new(a.y, a.z, a.w)),
-                _ => {
-                    shaded += 1;
-                    let cache = &mut caches[id as usize % CACHE_WAYS];
-                    if !batched {
-                        let c = cache.shade(f, id, a);
-                        put(k as u32, c);
-                        continue;
+    let mut nb = 0;
+    for row in 0..n / tw {
+        let row_start = row * tw;
+        for g0 in (row_start..row_start + tw).step_by(GROUP) {
+            let len = GROUP.min(row_start + tw - g0);
+            let gid = &ids[g0..g0 + len];
+            if gid.iter().all(|&id| id == EMPTY) {
+                continue;
+            }
+            let id = gid[0];
+            let same = len == GROUP && id < FORWARD && gid.iter().all(|&i| i == id);
+            if same {
+                let cache = &mut caches[way(id)];
+                cache.ensure(f, id);
+                if !cache.textured {
+                    let (b1, b2) = weights4(&zpq[g0..g0 + GROUP]);
+                    match mode {
+                        ShadingMode::Phong if batched => {
+                            let p = lerp3x4(&cache.p, b1, b2);
+                            let nrm = lerp3x4(&cache.n, b1, b2);
+                            let tint = if cache.tinted {
+                                lerp3x4(&cache.c, b1, b2)
+                            } else {
+                                [Vec4::ONE; 3]
+                            };
+                            let lane = open_group(gathered, &mut nb, cache, g0);
+                            let pts = &mut gathered[nb - 1].points;
+                            for c in 0..3 {
+                                p[c].write_to_slice(&mut pts.p[c][lane..lane + GROUP]);
+                                nrm[c].write_to_slice(&mut pts.n[c][lane..lane + GROUP]);
+                                tint[c].write_to_slice(&mut pts.tint[c][lane..lane + GROUP]);
+                            }
+                            shaded += GROUP;
+                            continue;
+                        }
+                        ShadingMode::Gouraud => {
+                            let c = stored4(lerp3x4(&cache.c, b1, b2));
+                            put4(color, g0, &c);
+                            shaded += GROUP;
+                            continue;
+                        }
+                        _ => {}
                     }
-                    let (p, nrm, tint) = cache.phong_point(f, id, a);
-                    pending.push(
-                        lighting,
-                        eye,
-                        cache.material_key,
-                        &cache.material,
-                        (k as u32, p, nrm, tint),
-                        &mut put,
-                    );
+                }
+            }
+            if batched
+                && len == GROUP
+                && gather_lanes(f, caches, gathered, &mut nb, gid, &zpq[g0..g0 + GROUP], g0)
+            {
+                shaded += gid.iter().filter(|&&i| i < FORWARD).count();
+                continue;
+            }
+            // Sample by sample.
+            for k in g0..g0 + len {
+                let (id, a) = (ids[k], zpq[k]);
+                match id {
+                    EMPTY => {}
+                    FORWARD => color[k] = stored(Vec3::new(a.y, a.z, a.w)),
+                    _ => {
+                        shaded += 1;
+                        color[k] = stored(caches[way(id)].shade(f, id, a));
+                    }
                 }
             }
         }
-        pending.flush(lighting, eye, &mut put);
+    }
+
+    // Shade: a batch's missing second group repeats the first, so that it computes finite
+    // values; lanes of empty samples hold a neighbour's point (see `gather_lanes`).
+    let lighting = f.shader.lighting;
+    let eye = f.shader.eye;
+    for g in &mut gathered[..nb] {
+        if g.groups == 1 {
+            for c in 0..3 {
+                g.points.p[c].copy_within(0..GROUP, GROUP);
+                g.points.n[c].copy_within(0..GROUP, GROUP);
+                g.points.tint[c].copy_within(0..GROUP, GROUP);
+            }
+        }
+        let colors = lighting.shade_batch(&g.material, &g.points, eye);
+        for (grp, &start) in g.start[..g.groups].iter().enumerate() {
+            let lane = grp * GROUP;
+            let c = stored4(
+                colors
+                    .each_ref()
+                    .map(|v| Vec4::from_slice(&v[lane..lane + GROUP])),
+            );
+            let start = start as usize;
+            let len = GROUP.min(n - start);
+            for (i, &id) in ids[start..start + len].iter().enumerate() {
+                if id < FORWARD {
+                    color[start + i] = Vec3::new(c[0][i], c[1][i], c[2][i]);
+                }
+            }
+        }
     }
     shaded
+}
+
+/// Stores the four colours `c` (channel lanes) at samples `k..k + 4`.
+#[inline]
+fn put4(color: &mut [Vec3], k: usize, c: &[Vec4; 3]) {
+    for (i, o) in color[k..k + GROUP].iter_mut().enumerate() {
+        *o = Vec3::new(c[0][i], c[1][i], c[2][i]);
+    }
+}
+
+/// Finds room for a group starting at sample `start` with `cache`'s material: the second half
+/// of the open batch if it has that material, else a new batch. Returns the group's first lane.
+#[inline]
+fn open_group(
+    gathered: &mut Vec<Gathered>,
+    nb: &mut usize,
+    cache: &ShadeCache,
+    start: usize,
+) -> usize {
+    if *nb > 0 {
+        let g = &mut gathered[*nb - 1];
+        if g.groups == 1 && g.key == cache.material_key {
+            g.start[1] = start as u32;
+            g.groups = 2;
+            return GROUP;
+        }
+    }
+    if *nb == gathered.len() {
+        gathered.push(Gathered::default());
+    }
+    let g = &mut gathered[*nb];
+    g.start[0] = start as u32;
+    g.groups = 1;
+    g.material = cache.material;
+    g.key = cache.material_key;
+    *nb += 1;
+    0
+}
+
+/// Gathers the group of four samples at `g0` whose visible samples show several triangles (or
+/// a textured one) of one material, lane by lane; lanes of empty samples repeat a visible
+/// one. Returns `false`, gathering nothing, when the group holds a forward-shaded sample or
+/// several materials: it is then shaded sample by sample.
+#[inline]
+fn gather_lanes(
+    f: &Frame<'_, '_>,
+    caches: &mut [ShadeCache; CACHE_WAYS],
+    gathered: &mut Vec<Gathered>,
+    nb: &mut usize,
+    gid: &[u32],
+    za: &[Vec4],
+    g0: usize,
+) -> bool {
+    if gid.contains(&FORWARD) {
+        return false;
+    }
+    // One division for the four lanes, before the loads of their triangles.
+    let (b1, b2) = weights4(za);
+    let mut lanes = [(Vec3A::ZERO, Vec3A::ZERO, Vec3::ONE); GROUP];
+    let mut key = None;
+    let mut first = usize::MAX;
+    for (i, &id) in gid.iter().enumerate() {
+        if id == EMPTY {
+            continue;
+        }
+        let cache = &mut caches[way(id)];
+        cache.ensure(f, id);
+        lanes[i] = cache.point_at(f, za[i], b1[i], b2[i]);
+        match key {
+            None => {
+                key = Some(cache.material_key);
+                first = i;
+            }
+            Some(k) if k != cache.material_key => return false,
+            Some(_) => {}
+        }
+    }
+    if first == usize::MAX {
+        return false;
+    }
+    for (i, &id) in gid.iter().enumerate() {
+        if id == EMPTY {
+            lanes[i] = lanes[first];
+        }
+    }
+    let cache = &caches[way(gid[first])];
+    let lane = open_group(gathered, nb, cache, g0);
+    let pts = &mut gathered[*nb - 1].points;
+    let columns = |v: [Vec4; GROUP]| Mat4::from_cols(v[0], v[1], v[2], v[3]).transpose();
+    let p = columns(lanes.map(|l| l.0.extend(0.0)));
+    let n = columns(lanes.map(|l| l.1.extend(0.0)));
+    let t = columns(lanes.map(|l| l.2.extend(0.0)));
+    for (c, (p, (n, t))) in [0, 1, 2].into_iter().zip(
+        [p.x_axis, p.y_axis, p.z_axis].into_iter().zip(
+            [n.x_axis, n.y_axis, n.z_axis]
+                .into_iter()
+                .zip([t.x_axis, t.y_axis, t.z_axis]),
+        ),
+    ) {
+        p.write_to_slice(&mut pts.p[c][lane..lane + GROUP]);
+        n.write_to_slice(&mut pts.n[c][lane..lane + GROUP]);
+        t.write_to_slice(&mut pts.tint[c][lane..lane + GROUP]);
+    }
+    true
+}
+
+/// The cache way of primitive `id`: a multiplicative hash, because a fine mesh's neighbouring
+/// rows of triangles differ in id by a round number (2,000 in a 1,000-segment sphere), which
+/// `id % ways` would send to the same way.
+#[inline]
+fn way(id: u32) -> usize {
+    (id.wrapping_mul(0x9E37_79B9) >> (32 - CACHE_WAYS.trailing_zeros())) as usize
 }
 
 /// The resolve of one tile into its band of the framebuffer: each pixel is the mean of its
