@@ -22,6 +22,9 @@
 //!    through [`illum_lighting::Lighting::shade_batch`]), or its Gouraud vertex colours are
 //!    interpolated, or its flat face colour looked up; samples are averaged per pixel,
 //!    uncovered samples counting as the background; alpha is the coverage.
+//! 6. **Blending** (only with blended materials, see [`Surface`]): between shading and
+//!    resolve, the transparent triangles binned to the tile, sorted once per frame back to
+//!    front, are scan-converted against the opaque depth and composited over the samples.
 //!
 //! Whole polygons ([`Primitives::Polygons`]) take the lecture's path instead: an active edge
 //! table, the even-odd rule, attributes interpolated along the edges to `Q` and `R` and then
@@ -168,18 +171,36 @@ pub struct DrawMesh<'a> {
     pub materials: &'a [Material],
 }
 
-/// The texturing of one [`DrawMesh`], for [`Renderer::render_textured`].
+/// The texturing and transparency of one [`DrawMesh`], for [`Renderer::render_textured`].
 ///
 /// Texture coordinates follow glTF: `(0, 0)` is the top-left corner of the image.
+///
+/// # Transparency
+/// A material whose `opacity` is `Some(a)` is blended: its triangles are left out of the
+/// visibility pass (they neither write depth nor hide anything) and, after the opaque surfaces
+/// of a tile are shaded, composited over them back to front, `C = alpha C_src + (1 - alpha) C_dst`
+/// with `alpha = a T_a c_a` (`T_a` the texture's alpha, `c_a` the vertex alpha, each 1 when
+/// absent). The triangles are sorted once per frame by the clip-space `w` of their centroid,
+/// farthest first, ties in submission order; a blended sample is tested against the opaque
+/// depth only. The known limit of sorting whole triangles rather than samples: transparent
+/// triangles that intersect, or whose depth ranges overlap so that the centroid order is not
+/// the order at every sample, can be composited in the wrong order there.
+/// Whole polygons ([`Primitives::Polygons`]) are drawn opaque.
 #[derive(Clone, Copy, Debug)]
 pub struct Surface<'a> {
-    /// Texture coordinates, one per position.
+    /// Texture coordinates, one per position (may be empty when no material has a texture).
     pub uvs: &'a [glam::Vec2],
     /// The diffuse texture of each material (indexed as `materials`); `None`: untextured.
     pub textures: &'a [Option<&'a Texture>],
     /// Per material: samples whose texture alpha is below this are discarded before the depth
     /// test (0, or a material without a texture: nothing is discarded).
     pub alpha_cutoff: &'a [f32],
+    /// Per material: `Some(a)` blends it with constant opacity `a` (clamped to `[0, 1]`),
+    /// `None` draws it opaque. Empty: nothing is blended.
+    pub opacity: &'a [Option<f32>],
+    /// Per vertex: an alpha that multiplies the opacity of blended materials (glTF
+    /// `COLOR_0`'s alpha), interpolated as the vertex colours are; `None`: 1.
+    pub vertex_alpha: Option<&'a [f32]>,
 }
 
 /// What to scan-convert.

@@ -83,6 +83,8 @@ pub(crate) struct TileScratch {
     pub ids: Vec<u32>,
     /// Pass 2: the colour of each sample.
     pub color: Vec<Vec3>,
+    /// The blend pass: the alpha of each sample (1 opaque, 0 empty, between: blended only).
+    pub alpha: Vec<f32>,
     edges: Vec<PEdge>,
     active: Vec<u32>,
     xings: Vec<Crossing>,
@@ -212,11 +214,12 @@ pub(crate) fn raster_triangle(
     id: u32,
     count: bool,
 ) -> usize {
-    raster_triangle_with(s, tile, v, id, count, |_| true)
+    raster_triangle_with(s, tile, v, id, count, |_, _| true)
 }
 
 /// As [`raster_triangle`], a sample that passes the depth test being kept only where
-/// `keep(a)` holds for its attributes (the alpha test of masked materials).
+/// `keep(i, a)` holds for its index `i` in the tile and its attributes `a` (the alpha test
+/// of masked materials; the blend pass composites there and keeps nothing).
 #[inline]
 pub(crate) fn raster_triangle_with(
     s: &mut TileScratch,
@@ -224,7 +227,7 @@ pub(crate) fn raster_triangle_with(
     v: &[SetupVert; 3],
     id: u32,
     count: bool,
-    mut keep: impl FnMut(Vec4) -> bool,
+    mut keep: impl FnMut(usize, Vec4) -> bool,
 ) -> usize {
     let [mut a, mut b, mut c] = *v;
     if b.y < a.y {
@@ -301,7 +304,7 @@ pub(crate) fn raster_triangle_with(
                     continue;
                 }
                 let val = row_origin + dadx * (k - kref) as f32;
-                if val.x < s.zpq[i].x && keep(val) {
+                if val.x < s.zpq[i].x && keep(i, val) {
                     s.zpq[i] = val;
                     s.ids[i] = id;
                 }
@@ -339,7 +342,7 @@ pub(crate) fn raster_triangle_with(
             if k & (BLOCK - 1) == 0 {
                 val = row_origin + dadx * (k - kref) as f32;
             }
-            if val.x < z.x && keep(val) {
+            if val.x < z.x && keep(lo + (k - k0) as usize, val) {
                 *z = val;
                 *slot = id;
             }

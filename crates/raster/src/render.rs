@@ -1,5 +1,6 @@
 //! The frame: geometry stage, setup and binning, tiles, deferred shading and resolve.
 
+mod blend;
 mod shade;
 
 use std::sync::Mutex;
@@ -70,6 +71,8 @@ struct Chunk {
     tri_tmp: Vec<ClipVert<[f32; 2]>>,
     poly_in: Vec<ClipVert<[Vec4; 3]>>,
     poly_tmp: Vec<ClipVert<[Vec4; 3]>>,
+    /// Triangles of blended materials, left out of `bins` (see `blend`).
+    blend: Vec<blend::BlendTri>,
 }
 
 /// The tiling of one frame, in samples.
@@ -185,6 +188,7 @@ pub struct Renderer {
     counts: Vec<u32>,
     used: Vec<AtomicU8>,
     face_used: Vec<AtomicU8>,
+    blends: blend::Blends,
 }
 
 impl Renderer {
@@ -243,7 +247,8 @@ impl Renderer {
     /// `T (A + D) + S` with both parts interpolated; flat multiplies the polygon's colour by
     /// `T`. Samples of a material with an alpha cutoff whose texture alpha is below it are
     /// discarded before the depth test. Whole polygons ([`Primitives::Polygons`]) are drawn
-    /// untextured.
+    /// untextured. Triangles of blended materials ([`crate::Surface::opacity`]) are composited
+    /// back to front over the opaque surfaces after them (see [`crate::Surface`]).
     pub fn render_textured(
         &mut self,
         camera: &Camera,
@@ -487,6 +492,7 @@ impl Renderer {
             }
             drawn += ch.drawn;
         }
+        self.blends.collect(chunks, &grid);
 
         let t_binning = Instant::now();
         // Flat: one colour per drawn source polygon, at its centroid with its face normal.
@@ -624,6 +630,7 @@ impl Renderer {
                 .pixels
                 .resize(width * settings.height as usize, [0.0; 4]);
             let bg = settings.background;
+            let blends = &self.blends;
             self.frame
                 .pixels
                 .par_chunks_mut(width * grid.th_px)
@@ -640,7 +647,13 @@ impl Renderer {
                         n += raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, false);
                         let t1 = Instant::now();
                         n += shade_tile(&mut guard, &frame, &tile, &mut cache);
-                        resolve_tile(&guard, &tile, out, width, s, bg);
+                        if blends.is_empty() {
+                            resolve_tile(&guard, &tile, out, width, s, bg);
+                        } else {
+                            let t = ty * grid.ntx + tx;
+                            n += blend::blend_tile(&mut guard, &frame, blends, &tile, t, bg);
+                            blend::resolve_tile(&guard, &tile, out, width, s);
+                        }
                         let t2 = Instant::now();
                         r_ns += (t1 - t0).as_nanos() as u64;
                         s_ns += (t2 - t1).as_nanos() as u64;
@@ -876,6 +889,7 @@ fn setup_chunk(ch: &mut Chunk, f: &Frame<'_, '_>) {
     ch.clipped.clear();
     ch.polys.clear();
     ch.pverts.clear();
+    ch.blend.clear();
     ch.drawn = 0;
     ch.error = None;
     let mesh = &f.meshes[ch.mesh];
@@ -904,6 +918,15 @@ fn setup_triangles(
     let verts = &f.verts[info.vert_base..info.vert_base + nv];
     let cull = f.settings.cull_backfaces;
     let grid = f.grid;
+    // Per material: blended (its triangles go to the blend pass, not to the bins).
+    let opacity = f
+        .surfaces
+        .get(ch.mesh)
+        .copied()
+        .flatten()
+        .map(|s| s.opacity)
+        .filter(|o| o.iter().any(Option::is_some));
+    let perspective = f.settings.interpolation == Interpolation::Perspective;
     for t in ch.start..ch.end {
         let tri = triangles[t];
         if let Some(&bad) = tri.iter().find(|&&i| i as usize >= nv) {
@@ -925,9 +948,13 @@ fn setup_triangles(
             });
         }
         let id = info.prim_base + t as u32;
+        let blended = opacity.is_some_and(|o| {
+            let mat = mesh.face_materials[source_face[t] as usize] as usize;
+            o.get(mat).is_some_and(Option::is_some)
+        });
         let [a, b, c] = tri.map(|i| verts[i as usize]);
         if a.needs_clip() || b.needs_clip() || c.needs_clip() {
-            if clip_triangle(ch, f, mesh, tri, id) {
+            if clip_triangle(ch, f, mesh, tri, id, blended) {
                 mark_used(f, info.vert_base, tri);
                 mark_face(f, info.face_base + source_face[t] as usize);
                 ch.drawn += 1;
@@ -948,7 +975,13 @@ fn setup_triangles(
         ) else {
             continue;
         };
-        bin(ch, &grid, bounds, id);
+        if blended {
+            let v = blend::corners([a, b, c], perspective);
+            let p = tri.map(|i| mesh.positions[i as usize]);
+            ch.blend.push(blend::BlendTri::new(f, v, id, p, bounds));
+        } else {
+            bin(ch, &grid, bounds, id);
+        }
         mark_used(f, info.vert_base, tri);
         mark_face(f, info.face_base + source_face[t] as usize);
         ch.drawn += 1;
@@ -975,14 +1008,15 @@ fn mark_face(f: &Frame<'_, '_>, face: usize) {
 }
 
 /// The slow path of a triangle with a vertex outside near/far or the guard band: clip in
-/// homogeneous space, carrying the source barycentrics `(b1, b2)`, fan-triangulate, bin.
-/// Returns whether anything was binned.
+/// homogeneous space, carrying the source barycentrics `(b1, b2)`, fan-triangulate, bin
+/// (or, `blended`, hand the pieces to the blend pass). Returns whether anything was binned.
 fn clip_triangle(
     ch: &mut Chunk,
     f: &Frame<'_, '_>,
     mesh: &DrawMesh<'_>,
     tri: [u32; 3],
     id: u32,
+    blended: bool,
 ) -> bool {
     let c = tri.map(|i| Viewport::transform(&f.vp, mesh.positions[i as usize]));
     if !c.iter().all(|v| v.is_finite()) {
@@ -1050,9 +1084,14 @@ fn clip_triangle(
         ) else {
             continue;
         };
-        let entry = CLIPPED_BIT | ch.clipped.len() as u32;
-        ch.clipped.push((sub, id));
-        bin(ch, &f.grid, bounds, entry);
+        if blended {
+            let p = tri.map(|i| mesh.positions[i as usize]);
+            ch.blend.push(blend::BlendTri::new(f, sub, id, p, bounds));
+        } else {
+            let entry = CLIPPED_BIT | ch.clipped.len() as u32;
+            ch.clipped.push((sub, id));
+            bin(ch, &f.grid, bounds, entry);
+        }
         any = true;
     }
     any
@@ -1184,7 +1223,8 @@ fn setup_polygons(
     Ok(())
 }
 
-/// Each surface matches its mesh: one uv per position, one texture and cutoff per material.
+/// Each surface matches its mesh: one uv (if textured) and vertex alpha (if any) per position,
+/// one texture, cutoff and opacity (if any) per material.
 fn validate_surfaces(
     meshes: &[DrawMesh<'_>],
     surfaces: &[Option<crate::Surface<'_>>],
@@ -1206,8 +1246,17 @@ fn validate_surfaces(
     }
     for (m, (mesh, s)) in meshes.iter().zip(surfaces).enumerate() {
         if let Some(s) = s {
-            len(m, "uvs", mesh.positions.len(), s.uvs.len())?;
+            // Without textures the coordinates are never read: they may be left out.
+            if !s.uvs.is_empty() || s.textures.iter().any(Option::is_some) {
+                len(m, "uvs", mesh.positions.len(), s.uvs.len())?;
+            }
             len(m, "textures", mesh.materials.len(), s.textures.len())?;
+            if !s.opacity.is_empty() {
+                len(m, "opacity", mesh.materials.len(), s.opacity.len())?;
+            }
+            if let Some(a) = s.vertex_alpha {
+                len(m, "vertex_alpha", mesh.positions.len(), a.len())?;
+            }
             len(
                 m,
                 "alpha_cutoff",
@@ -1258,7 +1307,7 @@ fn raster_masked(
         f.grid.hs as f32,
         f.settings.interpolation == Interpolation::Perspective,
     );
-    crate::raster::raster_triangle_with(s, tile, v, id, count, |a| {
+    crate::raster::raster_triangle_with(s, tile, v, id, count, |_, a| {
         let (p, dx, dy) = uv.at(a);
         tex.sample(p, dx, dy).w >= cutoff
     })
