@@ -63,7 +63,7 @@ pub struct MtlMaterial {
     pub ke: Option<[f32; 3]>,
     /// `Ns`, specular exponent.
     pub ns: Option<f32>,
-    /// `d`, dissolve (opacity).
+    /// `d`, dissolve (opacity); `1 - Tr` when the file gives only `Tr` (transparency).
     pub d: Option<f32>,
     /// `illum`, the illumination model number.
     pub illum: Option<u8>,

@@ -231,7 +231,13 @@ fn mtl_material(m: &tobj::Material, dir: &Path) -> MtlMaterial {
         ks: m.specular,
         ke: m.emissive,
         ns: m.shininess,
-        d: m.dissolve,
+        // `Tr` (transparency) is `1 - d`; tobj keeps it as an unknown parameter.
+        d: m.dissolve.or_else(|| {
+            m.unknown_param
+                .get("Tr")
+                .and_then(|t| t.split_whitespace().next()?.parse::<f32>().ok())
+                .map(|t| 1.0 - t)
+        }),
         illum: m.illumination_model,
         map_kd: m
             .diffuse_texture

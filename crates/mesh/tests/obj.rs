@@ -18,7 +18,7 @@ fn mtl(m: &ModelMaterial) -> &MtlMaterial {
     }
 }
 
-const MTL: &str = "newmtl red\nKa 0.1 0.0 0.0\nKd 0.8 0.1 0.1\nKs 0.5 0.5 0.5\nKe 0 0 0.25\nNs 32\nd 0.75\nillum 2\nmap_Kd tex/red.png\n\nnewmtl blue\nKd 0 0 1\n";
+const MTL: &str = "newmtl red\nKa 0.1 0.0 0.0\nKd 0.8 0.1 0.1\nKs 0.5 0.5 0.5\nKe 0 0 0.25\nNs 32\nd 0.75\nillum 2\nmap_Kd tex/red.png\n\nnewmtl blue\nKd 0 0 1\nTr 0.25\n";
 
 #[test]
 fn polygons_groups_materials_and_relative_indices() {
@@ -92,6 +92,7 @@ fn polygons_groups_materials_and_relative_indices() {
         (blue.kd, blue.ks, blue.map_kd.clone()),
         (Some([0.0, 0.0, 1.0]), None, None)
     );
+    assert_eq!(blue.d, Some(0.75), "Tr 0.25 reads as d = 1 - 0.25");
 }
 
 #[test]

@@ -48,6 +48,10 @@ struct Object {
     textures: Vec<Option<Arc<Texture>>>,
     /// Alpha-mask threshold on the texture's alpha per material (0: opaque).
     alpha_cutoff: Vec<f32>,
+    /// Per material: the opacity of a blended material, `None` for opaque ones.
+    opacity: Vec<Option<f32>>,
+    /// Vertex colour alpha, kept when a material is blended and some alpha is below 1.
+    vertex_alpha: Option<Vec<f32>>,
     /// Faces `0..front_faces` are the file's; the rest are the back sides of double-sided ones
     /// (left out of the BVH, which needs each surface once).
     front_faces: u32,
@@ -462,6 +466,16 @@ fn prepare_object(
         .as_ref()
         .map(|c| c.iter().map(|v| v.truncate()).collect());
     let nm = materials.len();
+    let mut opacity = extras.opacity;
+    opacity.resize(nm, None);
+    if spec.material.is_some() {
+        opacity = vec![None; nm];
+    }
+    let vertex_alpha = mesh
+        .colors
+        .as_ref()
+        .filter(|c| opacity.iter().any(Option::is_some) && c.iter().any(|v| v.w != 1.0))
+        .map(|c| c.iter().map(|v| v.w).collect());
     let pad = |mut v: Vec<f32>| {
         v.resize(nm, 0.0);
         v
@@ -482,6 +496,8 @@ fn prepare_object(
         } else {
             pad(extras.alpha_cutoff)
         },
+        opacity,
+        vertex_alpha,
         front_faces,
         face_normals: mesh.face_normals(),
         face_centroids: mesh.face_centroids(),
@@ -909,10 +925,13 @@ impl Prepared {
             .iter()
             .zip(&textures)
             .map(|(o, t)| {
-                o.uvs.as_deref().map(|uvs| Surface {
-                    uvs,
+                let blended = o.opacity.iter().any(Option::is_some);
+                (o.uvs.is_some() || blended).then(|| Surface {
+                    uvs: o.uvs.as_deref().unwrap_or(&[]),
                     textures: t,
                     alpha_cutoff: &o.alpha_cutoff,
+                    opacity: &o.opacity,
+                    vertex_alpha: o.vertex_alpha.as_deref(),
                 })
             })
             .collect();

@@ -1,5 +1,5 @@
 //! What a file's materials add to the lecture's coefficients: the diffuse texture, the alpha
-//! mode and double-sidedness, and the decoding of the texture images (once per image).
+//! mode (cutoff or blend opacity) and double-sidedness, and the decoding of the texture images (once per image).
 
 use std::collections::HashMap;
 use std::hash::{DefaultHasher, Hash, Hasher};
@@ -22,6 +22,9 @@ pub(crate) struct Extras {
     pub double_sided: Vec<bool>,
     /// Per material: no sample survives (MASK with a constant alpha below the cutoff).
     pub invisible: Vec<bool>,
+    /// Per material: `Some(a)` when it is blended with constant opacity `a` (glTF BLEND with
+    /// the base colour alpha, MTL `d` below 1).
+    pub opacity: Vec<Option<f32>>,
 }
 
 /// Where a texture's pixels come from, as a cache key: a path, or the hash and length of
@@ -156,7 +159,7 @@ impl TextureCache {
             ..Extras::default()
         };
         for (m, tex) in materials.iter().zip(&extras.textures) {
-            let (cutoff, double_sided, invisible) = match m {
+            let (cutoff, double_sided, invisible, opacity) = match m {
                 ModelMaterial::Gltf(g) => {
                     let a = g.base_color[3];
                     let a = if a.is_finite() {
@@ -172,17 +175,23 @@ impl TextureCache {
                     match g.alpha_mode {
                         // alpha = a T_a >= c  <=>  T_a >= c / a.
                         AlphaMode::Mask if tex.is_some() && a > 0.0 => {
-                            (c / a, g.double_sided, false)
+                            (c / a, g.double_sided, false, None)
                         }
-                        AlphaMode::Mask => (0.0, g.double_sided, a < c),
-                        AlphaMode::Opaque | AlphaMode::Blend => (0.0, g.double_sided, false),
+                        AlphaMode::Mask => (0.0, g.double_sided, a < c, None),
+                        AlphaMode::Opaque => (0.0, g.double_sided, false, None),
+                        AlphaMode::Blend => (0.0, g.double_sided, false, Some(a)),
                     }
                 }
-                ModelMaterial::Mtl(_) => (0.0, false, false),
+                // MTL `d` (dissolve, the loader's reading of `Tr = 1 - d` too): below 1, blended.
+                ModelMaterial::Mtl(m) => {
+                    let d = m.d.filter(|d| d.is_finite() && *d < 1.0);
+                    (0.0, false, false, d.map(|d| d.max(0.0)))
+                }
             };
             extras.alpha_cutoff.push(cutoff);
             extras.double_sided.push(double_sided);
             extras.invisible.push(invisible);
+            extras.opacity.push(opacity);
         }
         extras
     }

@@ -436,6 +436,39 @@ fn metallic_roughness_mapping() {
     assert!((m.n - 30.0).abs() < 1e-4, "{}", m.n);
 }
 
+/// A BLEND material with base alpha 0.5 over the background `B = (0, 0.2, 0.4)`: at the centre
+/// the opaque colour `I = C Ia + Il (C + 0.04)` (as above) is composited half and half with the
+/// background, and the alpha is 0.5; an MTL `d 0.5` (or `Tr 0.5`) blends the same way.
+#[test]
+fn blended_materials_are_composited_over_the_background() {
+    let dir = tempfile::tempdir().unwrap();
+    let bg = Vec3::new(0.0, 0.2, 0.4);
+    let blend = r#"{ "name": "glass", "alphaMode": "BLEND", "pbrMetallicRoughness": { "baseColorFactor": [0.8, 0.4, 0.2, 0.5], "metallicFactor": 0.0, "roughnessFactor": 1.0 } }"#;
+    quad_gltf(dir.path(), "", "", blend);
+    let text = "[image]\nwidth = 41\nheight = 41\nbackground = [0, 0.2, 0.4]\n[[light]]\nkind = \"directional\"\ndirection = [0, 0, -1]\n[[object]]\nmesh = \"quad.gltf\"\n";
+    let path = write(dir.path(), "scene.toml", text.as_bytes());
+    let image = render(&Scene::load(&path, &ModelOptions::default()).unwrap());
+    let c = Vec3::new(0.8, 0.4, 0.2);
+    let centre = image.get(20, 20);
+    assert_rgb(centre, 0.5 * (c * 0.3 + c + 0.04) + 0.5 * bg, 1e-4);
+    assert!((centre[3] - 0.5).abs() < 1e-6, "{centre:?}");
+    assert_eq!(image.get(20 + 13, 20), [bg.x, bg.y, bg.z, 0.0]);
+
+    // OBJ: d 0.5 and Tr 0.5 are both half transparent; I = Ka Ia + Il Kd as in the MTL test.
+    for alpha in ["d 0.5", "Tr 0.5"] {
+        write(dir.path(), "quad.obj", QUAD_OBJ.as_bytes());
+        let mtl = format!("{QUAD_MTL}{alpha}\n");
+        write(dir.path(), "quad.mtl", mtl.as_bytes());
+        let text = text.replace("quad.gltf", "quad.obj");
+        let path = write(dir.path(), "scene_obj.toml", text.as_bytes());
+        let image = render(&Scene::load(&path, &ModelOptions::default()).unwrap());
+        let want = Vec3::new(0.2, 0.1, 0.05) * 0.3 + Vec3::new(0.8, 0.4, 0.2);
+        let centre = image.get(20, 20);
+        assert_rgb(centre, 0.5 * want + 0.5 * bg, 1e-5);
+        assert!((centre[3] - 0.5).abs() < 1e-6, "{alpha}: {centre:?}");
+    }
+}
+
 #[test]
 fn model_errors() {
     let dir = tempfile::tempdir().unwrap();
