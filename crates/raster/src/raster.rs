@@ -216,12 +216,13 @@ pub(crate) fn raster_triangle(
     id: u32,
     count: bool,
 ) -> usize {
-    raster_triangle_with(s, tile, v, id, count, |_, _| true)
+    raster_triangle_with(s, tile, v, id, count, |_, a| Some(a))
 }
 
-/// As [`raster_triangle`], a sample that passes the depth test being kept only where
-/// `keep(i, a)` holds for its index `i` in the tile and its attributes `a` (the alpha test
-/// of masked materials; the blend pass composites there and keeps nothing).
+/// As [`raster_triangle`], a sample that passes the depth test storing `write(i, a)` for its
+/// index `i` in the tile and its attributes `a`, or nothing for `None`: the alpha test of
+/// masked materials keeps `a` or nothing, forward Gouraud stores `(z, colour)`, the blend
+/// pass composites there and stores nothing.
 #[inline]
 pub(crate) fn raster_triangle_with(
     s: &mut TileScratch,
@@ -229,7 +230,7 @@ pub(crate) fn raster_triangle_with(
     v: &[SetupVert; 3],
     id: u32,
     count: bool,
-    mut keep: impl FnMut(usize, Vec4) -> bool,
+    mut write: impl FnMut(usize, Vec4) -> Option<Vec4>,
 ) -> usize {
     let [mut a, mut b, mut c] = *v;
     if b.y < a.y {
@@ -306,7 +307,9 @@ pub(crate) fn raster_triangle_with(
                     continue;
                 }
                 let val = row_origin + dadx * (k - kref) as f32;
-                if val.x < s.zpq[i].x && keep(i, val) {
+                if val.x < s.zpq[i].x
+                    && let Some(val) = write(i, val)
+                {
                     s.zpq[i] = val;
                     s.ids[i] = id;
                 }
@@ -344,8 +347,10 @@ pub(crate) fn raster_triangle_with(
             if k & (BLOCK - 1) == 0 {
                 val = row_origin + dadx * (k - kref) as f32;
             }
-            if val.x < z.x && keep(lo + (k - k0) as usize, val) {
-                *z = val;
+            if val.x < z.x
+                && let Some(v) = write(lo + (k - k0) as usize, val)
+            {
+                *z = v;
                 *slot = id;
             }
             val += dadx;

@@ -16,7 +16,8 @@ use rayon::prelude::*;
 use self::shade::{CACHE_WAYS, Pending, ShadeCache, resolve_tile, shade_tile};
 use crate::clip::{ClipVert, ScreenVert, Viewport};
 use crate::raster::{
-    PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon, raster_triangle,
+    FORWARD, PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon,
+    raster_triangle, raster_triangle_with,
 };
 use crate::{
     Camera, DrawMesh, FrameStats, Framebuffer, Interpolation, MAX_SAMPLE_EXTENT, MAX_SAMPLES,
@@ -1311,7 +1312,7 @@ fn raster_masked(
     );
     crate::raster::raster_triangle_with(s, tile, v, id, count, |_, a| {
         let (p, dx, dy) = uv.at(a);
-        tex.sample(p, dx, dy).w >= cutoff
+        (tex.sample(p, dx, dy).w >= cutoff).then_some(a)
     })
 }
 
@@ -1339,6 +1340,12 @@ fn raster_tile(
         let info = f.info[ch.mesh];
         match mesh.primitives {
             Primitives::Triangles { triangles, .. } => {
+                // Untextured Gouraud is shaded here, forward: the corners' colours are read in
+                // submission order, nearly sequential in memory, and a covered sample costs one
+                // interpolation, instead of a fetch of its triangle in screen order in pass 2.
+                let forward = !count
+                    && f.settings.shading == ShadingMode::Gouraud
+                    && f.surfaces.get(ch.mesh).is_none_or(Option::is_none);
                 let masked = !count
                     && f.surfaces.get(ch.mesh).is_some_and(|s| {
                         s.is_some_and(|s| s.alpha_cutoff.iter().any(|&c| c > 0.0))
@@ -1392,7 +1399,13 @@ fn raster_tile(
                             },
                         ]
                     };
-                    if masked {
+                    if forward {
+                        let c = shade::corner_colors(f, info, (e - info.prim_base) as usize, tri);
+                        raster_triangle_with(s, tile, &v, FORWARD, false, |_, a| {
+                            shaded += 1;
+                            Some(shade::gouraud_sample(&c, a))
+                        });
+                    } else if masked {
                         raster_masked(s, f, tile, &v, e, count, ch.mesh);
                     } else {
                         raster_triangle(s, tile, &v, e, count);

@@ -780,3 +780,77 @@ fn grouped_batched_and_sample_by_sample_shading_agree_to_the_bit() {
         }
     }
 }
+
+/// Untextured Gouraud is shaded forward in pass 1; with a (texture-less) surface it takes the
+/// deferred path of pass 2. Both must give the same bits.
+#[test]
+fn forward_and_deferred_gouraud_agree_to_the_bit() {
+    let mut geo = uv_sphere(
+        40,
+        Material::new(
+            Vec3::splat(0.2),
+            Vec3::new(0.7, 0.5, 0.3),
+            Vec3::splat(0.5),
+            20.0,
+        ),
+    );
+    geo.colors = Some(geo.positions.iter().map(|p| p.abs()).collect());
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.2),
+        lights: vec![Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE)],
+        specular: SpecularModel::Blinn,
+    };
+    let camera = Camera {
+        eye: Vec3::new(0.2, -0.3, 2.4),
+        target: Vec3::ZERO,
+        ..Camera::default()
+    };
+    let textures = [None];
+    let cutoff = [0.0];
+    let surface = illum_raster::Surface {
+        uvs: &[],
+        textures: &textures,
+        alpha_cutoff: &cutoff,
+        opacity: &[],
+        vertex_alpha: None,
+    };
+    for (w, h, samples) in [(37, 29, 1), (30, 22, 3)] {
+        let s = Settings {
+            width: w,
+            height: h,
+            samples,
+            shading: ShadingMode::Gouraud,
+            cull_backfaces: true,
+            ..Settings::default()
+        };
+        let mut r = Renderer::new();
+        let forward = r
+            .render(&camera, &lighting, &[geo.mesh()], &s)
+            .unwrap()
+            .pixels()
+            .to_vec();
+        let shaded = r.stats().samples_shaded;
+        let deferred = r
+            .render_textured(
+                &camera,
+                &lighting,
+                &[geo.mesh()],
+                &[Some(surface)],
+                &s,
+                None,
+            )
+            .unwrap()
+            .pixels()
+            .to_vec();
+        // The sphere is convex and culled: no overdraw, so forward shades each sample once too.
+        assert_eq!(r.stats().samples_shaded, shaded);
+        assert!(shaded > (w * h * samples * samples) as usize / 3);
+        for (i, (a, b)) in forward.iter().zip(&deferred).enumerate() {
+            assert_eq!(
+                a.map(f32::to_bits),
+                b.map(f32::to_bits),
+                "{w}x{h}x{samples} pixel {i}"
+            );
+        }
+    }
+}

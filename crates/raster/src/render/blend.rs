@@ -309,7 +309,7 @@ pub(super) fn blend_tile(
             color[i] = src * op + color[i] * (1.0 - op);
             alpha[i] = op + alpha[i] * (1.0 - op);
             shaded += 1;
-            false
+            None
         });
     }
     s.color = color;

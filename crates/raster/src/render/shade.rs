@@ -89,15 +89,7 @@ impl ShadeCache {
             ShadingMode::Flat => {
                 self.flat = f.face_colors[info.face_base + source_face[t] as usize];
             }
-            ShadingMode::Gouraud => {
-                self.c = edges(
-                    match info.corner_base {
-                        Some(base) => f.corner_colors[base + t],
-                        None => tri.map(|v| f.vert_colors[info.vert_base + v as usize]),
-                    }
-                    .map(Vec3A::from),
-                );
-            }
+            ShadingMode::Gouraud => self.c = corner_colors(f, info, t, tri),
             ShadingMode::Phong => {
                 self.p = edges(tri.map(|v| mesh.positions[v as usize].into()));
                 self.n = edges(tri.map(|v| mesh.normals[v as usize].into()));
@@ -237,6 +229,33 @@ impl ShadeCache {
             }
         }
     }
+}
+
+/// Gouraud: the lit colours of triangle `t`'s corners (of the frame's vertices, or of its own
+/// corners in a mesh of several materials), in [`edges`] form.
+#[inline]
+pub(super) fn corner_colors(
+    f: &Frame<'_, '_>,
+    info: super::MeshInfo,
+    t: usize,
+    tri: [u32; 3],
+) -> [Vec3A; 3] {
+    edges(
+        match info.corner_base {
+            Some(base) => f.corner_colors[base + t],
+            None => tri.map(|v| f.vert_colors[info.vert_base + v as usize]),
+        }
+        .map(Vec3A::from),
+    )
+}
+
+/// Gouraud at a sample, forward: `(z, c)` with `c = sum b_i c_i` from `a = (z, b1/w, b2/w,
+/// 1/w)`, the same operations as the deferred path's, so both give the same bits.
+#[inline]
+pub(super) fn gouraud_sample(c: &[Vec3A; 3], a: Vec4) -> Vec4 {
+    let inv_q = 1.0 / a.w;
+    let v = lerp3(c, a.y * inv_q, a.z * inv_q);
+    Vec4::new(a.x, v.x, v.y, v.z)
 }
 
 /// A triangle's corner values as `[v0, v1 - v0, v2 - v0]`, the form [`lerp3`] interpolates.
