@@ -647,13 +647,18 @@ impl Renderer {
                     for tx in 0..grid.ntx {
                         let tile = grid.tile(tx, ty);
                         let t0 = Instant::now();
+                        let t = ty * grid.ntx + tx;
+                        if blends.is_empty() && chunks.iter().all(|ch| ch.bins[t].is_empty()) {
+                            // Nothing binned: the resolve of an empty tile, without the passes.
+                            background_tile(&tile, out, width, s, bg);
+                            continue;
+                        }
                         n += raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, false);
                         let t1 = Instant::now();
                         n += shade_tile(&mut guard, &frame, &tile, &mut cache);
                         if blends.is_empty() {
                             resolve_tile(&guard, &tile, out, width, s, bg);
                         } else {
-                            let t = ty * grid.ntx + tx;
                             n += blend::blend_tile(&mut guard, &frame, blends, &tile, t, bg);
                             blend::resolve_tile(&guard, &tile, out, width, s);
                         }
@@ -719,6 +724,15 @@ impl Renderer {
             ntx: (ws as usize).div_ceil(tw as usize),
             nty: (hs as usize).div_ceil(th as usize),
         })
+    }
+}
+
+/// An empty tile's pixels: the background, alpha 0 (what the resolve gives when no sample
+/// is covered).
+fn background_tile(tile: &Tile, out: &mut [[f32; 4]], width: usize, ss: usize, bg: Vec3) {
+    let (px0, px1) = (tile.x0 as usize / ss, tile.x1 as usize / ss);
+    for py in 0..(tile.y1 - tile.y0) as usize / ss {
+        out[py * width + px0..py * width + px1].fill([bg.x, bg.y, bg.z, 0.0]);
     }
 }
 
