@@ -37,6 +37,30 @@ fn font() -> &'static FontRef<'static> {
     })
 }
 
+/// The glyphs of `text` in DejaVu Sans of `size` pixels, each with its kerned x offset from
+/// the start, and the advance of the whole line.
+fn layout(text: &str, size: f32) -> (Vec<(ab_glyph::GlyphId, f32)>, f32) {
+    let font = font().as_scaled(PxScale::from(size));
+    let mut caret = 0.0f32;
+    let mut glyphs = Vec::with_capacity(text.len());
+    let mut previous = None;
+    for c in text.chars() {
+        let id = font.glyph_id(c);
+        if let Some(p) = previous {
+            caret += font.kern(p, id);
+        }
+        glyphs.push((id, caret));
+        caret += font.h_advance(id);
+        previous = Some(id);
+    }
+    (glyphs, caret)
+}
+
+/// The width in pixels of `text` drawn by [`Canvas::text`] at `size`.
+pub fn text_width(text: &str, size: f32) -> f32 {
+    layout(text, size).1
+}
+
 /// A plotters error as a message.
 pub fn plot_error(e: impl std::fmt::Debug) -> String {
     format!("drawing: {e:?}")
@@ -93,18 +117,7 @@ impl Canvas {
         color: RGBColor,
     ) {
         let font = font().as_scaled(PxScale::from(size));
-        let mut caret = 0.0f32;
-        let mut glyphs = Vec::with_capacity(text.len());
-        let mut previous = None;
-        for c in text.chars() {
-            let id = font.glyph_id(c);
-            if let Some(p) = previous {
-                caret += font.kern(p, id);
-            }
-            glyphs.push((id, caret));
-            caret += font.h_advance(id);
-            previous = Some(id);
-        }
+        let (glyphs, caret) = layout(text, size);
         let left = x as f32
             - match h {
                 HPos::Left => 0.0,

@@ -12,7 +12,7 @@
 //! [`TOLERANCE`] 8-bit code per channel (room for a last-bit difference in `powf` between
 //! platforms that turns into a one-code rounding difference).
 
-mod canvas;
+pub mod canvas;
 mod lecture;
 mod scanline;
 mod shading;

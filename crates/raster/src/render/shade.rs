@@ -13,7 +13,7 @@
 //! tint handed to [`PointBatch::set`].
 
 use glam::{Mat4, Vec3, Vec3A, Vec4};
-use illum_lighting::{LANES, Lighting, Material, PointBatch};
+use illum_lighting::{LANES, Lanes, Lighting, Material, PointBatch};
 
 use crate::texture::UvSetup;
 
@@ -463,12 +463,7 @@ pub(super) fn shade_tile(
                                 [Vec4::ONE; 3]
                             };
                             let lane = open_group(gathered, &mut nb, cache, g0);
-                            let pts = &mut gathered[nb - 1].points;
-                            for c in 0..3 {
-                                p[c].write_to_slice(&mut pts.p[c][lane..lane + GROUP]);
-                                nrm[c].write_to_slice(&mut pts.n[c][lane..lane + GROUP]);
-                                tint[c].write_to_slice(&mut pts.tint[c][lane..lane + GROUP]);
-                            }
+                            put_group(&mut gathered[nb - 1].points, lane, &p, &nrm, &tint);
                             shaded += GROUP;
                             continue;
                         }
@@ -546,7 +541,9 @@ fn put4(color: &mut [Vec3], k: usize, c: &[Vec4; 3]) {
 
 /// Finds room for a group starting at sample `start` with `cache`'s material: the second half
 /// of the open batch if it has that material, else a new batch. Returns the group's first lane.
-#[inline]
+// Called once per group from the two gather paths; a call would cost more than its body.
+#[allow(clippy::inline_always)]
+#[inline(always)]
 fn open_group(
     gathered: &mut Vec<Gathered>,
     nb: &mut usize,
@@ -623,21 +620,26 @@ fn gather_lanes(
     let lane = open_group(gathered, nb, cache, g0);
     let pts = &mut gathered[*nb - 1].points;
     let columns = |v: [Vec4; GROUP]| Mat4::from_cols(v[0], v[1], v[2], v[3]).transpose();
-    let p = columns(lanes.map(|l| l.0.extend(0.0)));
-    let n = columns(lanes.map(|l| l.1.extend(0.0)));
-    let t = columns(lanes.map(|l| l.2.extend(0.0)));
-    for (c, (p, (n, t))) in [0, 1, 2].into_iter().zip(
-        [p.x_axis, p.y_axis, p.z_axis].into_iter().zip(
-            [n.x_axis, n.y_axis, n.z_axis]
-                .into_iter()
-                .zip([t.x_axis, t.y_axis, t.z_axis]),
-        ),
-    ) {
-        p.write_to_slice(&mut pts.p[c][lane..lane + GROUP]);
-        n.write_to_slice(&mut pts.n[c][lane..lane + GROUP]);
-        t.write_to_slice(&mut pts.tint[c][lane..lane + GROUP]);
-    }
+    let xyz = |m: Mat4| [m.x_axis, m.y_axis, m.z_axis];
+    let p = xyz(columns(lanes.map(|l| l.0.extend(0.0))));
+    let n = xyz(columns(lanes.map(|l| l.1.extend(0.0))));
+    let t = xyz(columns(lanes.map(|l| l.2.extend(0.0))));
+    put_group(pts, lane, &p, &n, &t);
     true
+}
+
+/// Writes a group's points (channel lanes) into lanes `lane..lane + 4` (0 or 4) of a batch.
+#[inline]
+fn put_group(pts: &mut PointBatch, lane: usize, p: &[Vec4; 3], n: &[Vec4; 3], t: &[Vec4; 3]) {
+    fn half(a: &mut Lanes, lane: usize) -> &mut [f32] {
+        let (lo, hi) = a.split_at_mut(GROUP);
+        if lane == 0 { lo } else { hi }
+    }
+    for c in 0..3 {
+        p[c].write_to_slice(half(&mut pts.p[c], lane));
+        n[c].write_to_slice(half(&mut pts.n[c], lane));
+        t[c].write_to_slice(half(&mut pts.tint[c], lane));
+    }
 }
 
 /// The cache way of primitive `id`: a multiplicative hash, because a fine mesh's neighbouring
