@@ -4,13 +4,17 @@
 //! cargo xtask render [SCENE...]    render scenes/*.toml (or the named ones) into target/renders/
 //! cargo xtask golden [--bless]     check (or remake) the golden images in tests/golden/
 //! cargo xtask bench [--frames N]   time scenes/bench/*.toml with `illum bench`, 1 and 2 threads
+//! cargo xtask bench --sweep [--frames N]
+//!                                  cost against triangles and pixels: two tables and
+//!                                  docs/images/perf-scaling.png
 //! cargo xtask figures [--check]    render (or check) the lecture's figures in docs/images/
 //! ```
 
+mod bench;
 mod figures;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::ExitCode;
 use std::time::Instant;
 
 use illum_image::{ExrPrecision, OutputOptions};
@@ -22,7 +26,7 @@ use illum_tests::{
 };
 
 const USAGE: &str = "usage: cargo xtask render [SCENE...] | cargo xtask golden [--bless] | \
-cargo xtask bench [--frames N] | cargo xtask figures [--check]";
+cargo xtask bench [--sweep] [--frames N] | cargo xtask figures [--check]";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -33,14 +37,7 @@ fn main() -> ExitCode {
             [flag] if flag == "--bless" => golden(true),
             _ => Err(USAGE.to_owned()),
         },
-        Some("bench") => match &args[1..] {
-            [] => bench(20),
-            [flag, n] if flag == "--frames" => n
-                .parse()
-                .map_err(|_| format!("--frames {n:?}: expected a positive number"))
-                .and_then(bench),
-            _ => Err(USAGE.to_owned()),
-        },
+        Some("bench") => bench::main(&args[1..]),
         Some("figures") => match &args[1..] {
             [] => figures::run(false, &workspace_root()),
             [flag] if flag == "--check" => figures::run(true, &workspace_root()),
@@ -196,87 +193,6 @@ fn golden(bless: bool) -> Result<(), String> {
     } else {
         Ok(())
     }
-}
-
-/// `cargo xtask bench`: builds the release `illum` and runs `illum bench` on every
-/// `scenes/bench/*.toml` with 1 and 2 threads (one at a time: the machine has 2 cores).
-fn bench(frames: u32) -> Result<(), String> {
-    let root = workspace_root();
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
-    let status = Command::new(&cargo)
-        .args(["build", "--release", "-q", "-p", "illum"])
-        .current_dir(&root)
-        .status()
-        .map_err(|e| format!("{cargo}: {e}"))?;
-    if !status.success() {
-        return Err("building the release illum failed".to_owned());
-    }
-    let illum = root.join("target").join("release").join("illum");
-    let mut scenes: Vec<PathBuf> = std::fs::read_dir(root.join("scenes").join("bench"))
-        .map_err(|e| format!("scenes/bench: {e}"))?
-        .filter_map(Result::ok)
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    scenes.sort();
-    let width = scenes
-        .iter()
-        .map(|p| scene_name(p).len())
-        .max()
-        .unwrap_or(5);
-    // The machine is shared: the load average says how much the figures can be trusted.
-    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
-    println!(
-        "{} frames per run; {} cores; load average {}",
-        frames,
-        std::thread::available_parallelism().map_or(0, std::num::NonZero::get),
-        load.split(' ').take(3).collect::<Vec<_>>().join(" ")
-    );
-    println!(
-        "{:<width$}  {:>7}  {:>10}  {:>10}  {:>10}  {:>10}  {:>9}",
-        "scene", "threads", "triangles", "pixels", "median ms", "min ms", "speed-up"
-    );
-    for path in &scenes {
-        let mut one_thread = None;
-        for threads in [1, 2] {
-            let out = Command::new(&illum)
-                .arg("bench")
-                .arg(path)
-                .args([
-                    "--frames",
-                    &frames.to_string(),
-                    "--threads",
-                    &threads.to_string(),
-                ])
-                .output()
-                .map_err(|e| format!("{}: {e}", illum.display()))?;
-            let line = String::from_utf8_lossy(&out.stdout).trim().to_owned();
-            if !out.status.success() {
-                return Err(String::from_utf8_lossy(&out.stderr).trim().to_owned());
-            }
-            let field = |key: &str| {
-                line.split(' ')
-                    .find_map(|kv| kv.strip_prefix(key)?.strip_prefix('='))
-                    .unwrap_or("?")
-                    .to_owned()
-            };
-            let median: f64 = field("median_ms").parse().unwrap_or(f64::NAN);
-            let speedup = if let Some(t1) = one_thread {
-                format!("{:.2}x", t1 / median)
-            } else {
-                one_thread = Some(median);
-                String::new()
-            };
-            println!(
-                "{:<width$}  {threads:>7}  {:>10}  {:>10}  {median:>10.2}  {:>10}  {speedup:>9}",
-                scene_name(path),
-                field("triangles"),
-                field("pixels"),
-                field("min_ms"),
-            );
-        }
-    }
-    Ok(())
 }
 
 fn relative(path: &Path) -> String {

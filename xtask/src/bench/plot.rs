@@ -1,0 +1,413 @@
+//! The sweep's figure: two line plots side by side, drawn with plotters on the figures' canvas
+//! and labelled in its DejaVu Sans (plotters itself is built without a font).
+
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
+
+use super::sweep::Line;
+use crate::figures::canvas::{Canvas, INK, MARGIN, plot_error, text_width};
+
+/// The first series colour.
+pub const BLUE: RGBColor = RGBColor(31, 96, 180);
+/// The second series colour.
+pub const ORANGE: RGBColor = RGBColor(214, 102, 16);
+
+/// The figure's size: readable as is at 1000 pixels wide.
+const WIDTH: u32 = 1000;
+const HEIGHT: u32 = 540;
+/// Between the two panels.
+const PANEL_GAP: u32 = 30;
+/// Height kept under the panels for the caption.
+const CAPTION_HEIGHT: u32 = 26;
+/// Room left of a plot for the y tick labels, above it for the title and the y label, under it
+/// for the x tick labels and the x label, right of it for the last x tick label.
+const LEFT: u32 = 44;
+const TOP: u32 = 52;
+const BOTTOM: u32 = 46;
+const RIGHT: u32 = 14;
+
+const TITLE_SIZE: f32 = 17.0;
+const LABEL_SIZE: f32 = 15.0;
+const TICK_SIZE: f32 = 13.0;
+const LEGEND_SIZE: f32 = 13.0;
+const LEGEND_LINE: i32 = 18;
+const GRID: RGBColor = RGBColor(225, 225, 225);
+const FRAME: RGBColor = RGBColor(140, 140, 140);
+const TICK_INK: RGBColor = RGBColor(70, 70, 72);
+
+/// How a series is drawn: the thread count is the line style.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Style {
+    /// Solid line, filled circles.
+    OneThread,
+    /// Dashed line, filled triangles.
+    TwoThreads,
+}
+
+/// One measured curve.
+pub struct Series {
+    label: String,
+    color: RGBColor,
+    style: Style,
+    points: Vec<(f64, f64)>,
+}
+
+impl Series {
+    /// A curve through `points` (`x`, median ms), in increasing `x`.
+    pub fn new(
+        label: impl Into<String>,
+        color: RGBColor,
+        style: Style,
+        points: Vec<(f64, f64)>,
+    ) -> Self {
+        Self {
+            label: label.into(),
+            color,
+            style,
+            points,
+        }
+    }
+}
+
+/// One panel.
+pub struct Chart {
+    /// Over the panel.
+    pub title: String,
+    /// Under the x axis, with its unit.
+    pub x_label: String,
+    /// Over the y axis, with its unit.
+    pub y_label: String,
+    /// The measured curves.
+    pub series: Vec<Series>,
+    /// Reference lines, drawn dotted in a lighter shade of their colour, with their legend text.
+    pub fits: Vec<(RGBColor, Line, String)>,
+}
+
+/// Text drawn once plotters has let go of the canvas.
+struct Label {
+    text: String,
+    at: (i32, i32),
+    size: f32,
+    anchor: (HPos, VPos),
+    color: RGBColor,
+}
+
+/// What a legend row's sample looks like.
+#[derive(Clone, Copy)]
+enum Sample {
+    Series(Style),
+    Fit,
+}
+
+/// The two panels side by side and the caption under them.
+pub fn draw(charts: &[Chart; 2], caption: &str) -> Result<Canvas, String> {
+    let mut canvas = Canvas::new(WIDTH, HEIGHT);
+    let panel_width = (WIDTH - 2 * MARGIN - PANEL_GAP) / 2;
+    let panel_height = HEIGHT - 2 * MARGIN - CAPTION_HEIGHT;
+    let mut labels = Vec::new();
+    for (i, chart) in charts.iter().enumerate() {
+        let x = MARGIN + i as u32 * (panel_width + PANEL_GAP);
+        draw_chart(
+            &mut canvas,
+            chart,
+            (x, MARGIN),
+            (panel_width, panel_height),
+            &mut labels,
+        )?;
+    }
+    labels.push(Label {
+        text: caption.to_owned(),
+        at: ((WIDTH / 2) as i32, (HEIGHT - MARGIN) as i32),
+        size: LEGEND_SIZE,
+        anchor: (HPos::Center, VPos::Bottom),
+        color: INK,
+    });
+    for l in labels {
+        canvas.text(&l.text, l.at, l.size, l.anchor, l.color);
+    }
+    Ok(canvas)
+}
+
+/// A tick spacing of 1, 2 or 5 times a power of ten giving at most about `count` ticks over
+/// `0..=end`.
+#[must_use]
+pub fn tick_step(end: f64, count: u32) -> f64 {
+    let raw = end / f64::from(count.max(1));
+    let power = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * power)
+        .find(|&s| s >= raw * (1.0 - 1e-9))
+        .unwrap_or(10.0 * power)
+}
+
+/// `value` with as many decimals as the tick step needs (`0.5` for a step of 0.5, `400` for 100).
+fn tick_text(value: f64, step: f64) -> String {
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    format!("{value:.decimals$}")
+}
+
+/// Half-way to white.
+fn lighter(c: RGBColor) -> RGBColor {
+    let mix = |v: u8| u16::midpoint(u16::from(v), 255) as u8;
+    RGBColor(mix(c.0), mix(c.1), mix(c.2))
+}
+
+/// One panel at `(x, y)` of `size`; its text goes to `labels`.
+fn draw_chart(
+    canvas: &mut Canvas,
+    chart: &Chart,
+    (x, y): (u32, u32),
+    (width, height): (u32, u32),
+    labels: &mut Vec<Label>,
+) -> Result<(), String> {
+    let (px, py) = (x + LEFT, y + TOP);
+    let (pw, ph) = (width - LEFT - RIGHT, height - TOP - BOTTOM);
+    let all = || chart.series.iter().flat_map(|s| s.points.iter().copied());
+    let x_data = all().map(|p| p.0).fold(0.0, f64::max);
+    let y_data = all().map(|p| p.1).fold(0.0, f64::max);
+    // Room past the last point, so no marker sits on the frame.
+    let x_end = (x_data * 1.05).max(1e-9);
+    let y_end = (y_data * 1.1).max(1e-9);
+    let (x_step, y_step) = (tick_step(x_end, 6), tick_step(y_end, 6));
+    let ticks = |end: f64, step: f64| {
+        (0..)
+            .map(move |i| f64::from(i) * step)
+            .take_while(move |&v| v <= end)
+    };
+
+    labels.push(Label {
+        text: chart.title.clone(),
+        at: ((x + width / 2) as i32, y as i32),
+        size: TITLE_SIZE,
+        anchor: (HPos::Center, VPos::Top),
+        color: INK,
+    });
+    labels.push(Label {
+        text: chart.y_label.clone(),
+        at: (px as i32 - LEFT as i32 + 2, py as i32 - 7),
+        size: LABEL_SIZE,
+        anchor: (HPos::Left, VPos::Bottom),
+        color: INK,
+    });
+    labels.push(Label {
+        text: chart.x_label.clone(),
+        at: ((px + pw / 2) as i32, (py + ph + 23) as i32),
+        size: LABEL_SIZE,
+        anchor: (HPos::Center, VPos::Top),
+        color: INK,
+    });
+
+    let root = canvas.area();
+    let area = root.shrink((px, py), (pw, ph));
+    area.fill(&WHITE).map_err(plot_error)?;
+    let mut plot = ChartBuilder::on(&area)
+        .build_cartesian_2d(0f64..x_end, 0f64..y_end)
+        .map_err(plot_error)?;
+    for v in ticks(x_end, x_step) {
+        plot.draw_series(LineSeries::new(
+            [(v, 0.0), (v, y_end)],
+            GRID.stroke_width(1),
+        ))
+        .map_err(plot_error)?;
+        let (bx, by) = plot.backend_coord(&(v, 0.0));
+        labels.push(Label {
+            text: tick_text(v, x_step),
+            at: (bx, by + 5),
+            size: TICK_SIZE,
+            anchor: (HPos::Center, VPos::Top),
+            color: TICK_INK,
+        });
+    }
+    for v in ticks(y_end, y_step) {
+        plot.draw_series(LineSeries::new(
+            [(0.0, v), (x_end, v)],
+            GRID.stroke_width(1),
+        ))
+        .map_err(plot_error)?;
+        let (bx, by) = plot.backend_coord(&(0.0, v));
+        labels.push(Label {
+            text: tick_text(v, y_step),
+            at: (bx - 6, by),
+            size: TICK_SIZE,
+            anchor: (HPos::Right, VPos::Center),
+            color: TICK_INK,
+        });
+    }
+    for (color, line, _) in &chart.fits {
+        // From where the line enters the plot (y >= 0) to the last point.
+        let x0 = if line.intercept < 0.0 && line.slope > 0.0 {
+            -line.intercept / line.slope
+        } else {
+            0.0
+        };
+        let ends = [(x0, line.at(x0)), (x_data, line.at(x_data))];
+        plot.draw_series(DashedLineSeries::new(
+            ends,
+            3,
+            4,
+            lighter(*color).stroke_width(2),
+        ))
+        .map_err(plot_error)?;
+    }
+    for s in &chart.series {
+        let stroke = s.color.stroke_width(2);
+        match s.style {
+            Style::OneThread => {
+                plot.draw_series(LineSeries::new(s.points.iter().copied(), stroke))
+                    .map_err(plot_error)?;
+                plot.draw_series(
+                    s.points
+                        .iter()
+                        .map(|&p| Circle::new(p, 4, s.color.filled())),
+                )
+                .map_err(plot_error)?;
+            }
+            Style::TwoThreads => {
+                plot.draw_series(DashedLineSeries::new(
+                    s.points.iter().copied(),
+                    8,
+                    5,
+                    stroke,
+                ))
+                .map_err(plot_error)?;
+                plot.draw_series(
+                    s.points
+                        .iter()
+                        .map(|&p| TriangleMarker::new(p, 5, s.color.filled())),
+                )
+                .map_err(plot_error)?;
+            }
+        }
+    }
+    area.draw(&Rectangle::new(
+        [(0, 0), (pw as i32 - 1, ph as i32 - 1)],
+        FRAME.stroke_width(1),
+    ))
+    .map_err(plot_error)?;
+
+    // The legend, top left inside the plot (both panels grow towards the top right).
+    let rows: Vec<(RGBColor, Sample, &str)> = chart
+        .series
+        .iter()
+        .map(|s| (s.color, Sample::Series(s.style), s.label.as_str()))
+        .chain(
+            chart
+                .fits
+                .iter()
+                .map(|(c, _, text)| (*c, Sample::Fit, text.as_str())),
+        )
+        .collect();
+    let sample = 34;
+    let text_x = 10 + sample + 8;
+    let widest = rows
+        .iter()
+        .map(|r| text_width(r.2, LEGEND_SIZE))
+        .fold(0.0, f32::max);
+    let (lx, ly) = (10, 10);
+    let box_w = text_x + widest.ceil() as i32 + 8;
+    let box_h = rows.len() as i32 * LEGEND_LINE + 8;
+    area.draw(&Rectangle::new(
+        [(lx, ly), (lx + box_w, ly + box_h)],
+        WHITE.filled(),
+    ))
+    .map_err(plot_error)?;
+    area.draw(&Rectangle::new(
+        [(lx, ly), (lx + box_w, ly + box_h)],
+        GRID.stroke_width(1),
+    ))
+    .map_err(plot_error)?;
+    for (i, &(color, kind, text)) in rows.iter().enumerate() {
+        let cy = ly + 4 + i as i32 * LEGEND_LINE + LEGEND_LINE / 2;
+        let (a, b) = ((lx + 8, cy), (lx + 8 + sample, cy));
+        let mid = (lx + 8 + sample / 2, cy);
+        match kind {
+            Sample::Series(Style::OneThread) => {
+                area.draw(&PathElement::new([a, b], color.stroke_width(2)))
+                    .map_err(plot_error)?;
+                area.draw(&Circle::new(mid, 4, color.filled()))
+                    .map_err(plot_error)?;
+            }
+            Sample::Series(Style::TwoThreads) => {
+                area.draw(&DashedPathElement::new([a, b], 8, 5, color.stroke_width(2)))
+                    .map_err(plot_error)?;
+                area.draw(&TriangleMarker::new(mid, 5, color.filled()))
+                    .map_err(plot_error)?;
+            }
+            Sample::Fit => {
+                area.draw(&DashedPathElement::new(
+                    [a, b],
+                    3,
+                    4,
+                    lighter(color).stroke_width(2),
+                ))
+                .map_err(plot_error)?;
+            }
+        }
+        labels.push(Label {
+            text: text.to_owned(),
+            at: (px as i32 + lx + text_x, py as i32 + cy),
+            size: LEGEND_SIZE,
+            anchor: (HPos::Left, VPos::Center),
+            color: INK,
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_one_two_five() {
+        // 4.2 / 6 = 0.7 -> 1; 310 / 6 = 51.7 -> 100; 8.7 / 6 = 1.45 -> 2; 0.3 / 6 = 0.05 -> 0.05.
+        assert!((tick_step(4.2, 6) - 1.0).abs() < 1e-12);
+        assert!((tick_step(310.0, 6) - 100.0).abs() < 1e-9);
+        assert!((tick_step(8.7, 6) - 2.0).abs() < 1e-12);
+        assert!((tick_step(0.3, 6) - 0.05).abs() < 1e-12);
+        assert!((tick_step(27.0, 6) - 5.0).abs() < 1e-12);
+        assert_eq!(tick_text(400.0, 100.0), "400");
+        assert_eq!(tick_text(1.5, 0.5), "1.5");
+        assert_eq!(tick_text(0.15, 0.05), "0.15");
+    }
+
+    /// A figure is drawn at the stated size, with ink in both plots and in the caption strip.
+    #[test]
+    fn draws_two_panels_and_a_caption() {
+        let line = Line {
+            intercept: 1.0,
+            slope: 2.0,
+        };
+        let chart = |color| Chart {
+            title: "t".to_owned(),
+            x_label: "x".to_owned(),
+            y_label: "y".to_owned(),
+            series: vec![
+                Series::new("a", color, Style::OneThread, vec![(1.0, 3.0), (2.0, 5.0)]),
+                Series::new("b", color, Style::TwoThreads, vec![(1.0, 2.0), (2.0, 3.0)]),
+            ],
+            fits: vec![(color, line, "fit".to_owned())],
+        };
+        let canvas = draw(&[chart(BLUE), chart(ORANGE)], "caption").unwrap();
+        assert_eq!((canvas.width, canvas.height), (WIDTH, HEIGHT));
+        let count = |c: RGBColor, x0: u32, x1: u32| {
+            (0..canvas.height)
+                .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+                .filter(|&(x, y)| {
+                    let i = ((y * canvas.width + x) * 3) as usize;
+                    canvas.rgb[i..i + 3] == [c.0, c.1, c.2]
+                })
+                .count()
+        };
+        let half = WIDTH / 2;
+        assert!(count(BLUE, 0, half) > 100 && count(BLUE, half, WIDTH) == 0);
+        assert!(count(ORANGE, half, WIDTH) > 100 && count(ORANGE, 0, half) == 0);
+        let strip = (HEIGHT - MARGIN - CAPTION_HEIGHT..HEIGHT)
+            .flat_map(|y| (0..WIDTH).map(move |x| (x, y)))
+            .filter(|&(x, y)| canvas.rgb[((y * WIDTH + x) * 3) as usize] < 128)
+            .count();
+        assert!(strip > 20, "{strip}");
+    }
+}
