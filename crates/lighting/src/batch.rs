@@ -7,13 +7,22 @@
 //! with `spec = max(R.V, 0)^n` or `max(N.H, 0)^n`, the same operations in the same order as
 //! [`Lighting::shade`], lane by lane: IEEE `sqrt`, `/` and `*` round the same in vector
 //! registers, and both raise their powers the same way, so every lane is the scalar result to
-//! the bit. Lanes are independent
-//! and branch-free, so the compiler keeps them in SIMD registers and the long
-//! `sqrt` / `div` chains of neighbouring points overlap.
+//! the bit. Lanes are independent and branch-free, so the long `sqrt` / `div` chains of
+//! neighbouring points overlap.
+//!
+//! # Lanes
+//! One body ([`shade_lanes`]) is compiled for two lane types: eight lanes in one AVX register,
+//! chosen at run time when the CPU has AVX (x86-64 only; the crate's one `unsafe` call, after
+//! `is_x86_feature_detected!`), and two SSE registers otherwise. Both perform the same IEEE
+//! operations, so they give the same bits (`tests/batch.rs` checks it on hostile inputs).
 //!
 //! # Precision of the powers
 //! As in the scalar model: `x^n` with an integer exponent `0 <= n <= 1024` is computed by
 //! repeated squaring (relative error about `n * 2^-24`), other exponents by `powf` lane by lane.
+
+// The lane types' operations are `#[inline(always)]`: they must be compiled into the function
+// that runs them (in the AVX case, the one function with AVX enabled), never called.
+#![allow(clippy::inline_always)]
 
 use glam::Vec3;
 
@@ -68,16 +77,42 @@ impl PointBatch {
     }
 }
 
-/// Eight lanes in two SSE registers: the batch's arithmetic, each operation the IEEE one of
-/// the scalar model, lane by lane. Two independent halves give the CPU two chains of `sqrt`
-/// and `/` to overlap, and constants are splatted once per batch rather than once per half.
-/// (AVX would hold the eight lanes in one register, but its intrinsics can only be called
-/// from `unsafe` code or from `#[target_feature]` functions, which the crate does not use;
-/// plain arrays are not vectorized as well as glam's SSE types.)
-mod lanes {
+/// The operations of the batch on eight lanes, each the IEEE operation of the scalar model
+/// lane by lane, so that every implementation gives the same bits.
+trait Wide:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Div<Output = Self>
+    + std::ops::Neg<Output = Self>
+{
+    /// A lane mask.
+    type Mask: Copy + std::ops::BitAnd<Output = Self::Mask> + std::ops::BitOr<Output = Self::Mask>;
+    fn splat(v: f32) -> Self;
+    fn load(a: &Lanes) -> Self;
+    fn store(self, out: &mut Lanes);
+    fn sqrt(self) -> Self;
+    /// `max` as SSE's `maxps` (the second operand where either is NaN).
+    fn max(self, o: Self) -> Self;
+    /// libm's `powf` lane by lane.
+    fn powf(self, e: f32) -> Self;
+    fn gt(self, o: Self) -> Self::Mask;
+    fn ge(self, o: Self) -> Self::Mask;
+    /// Not equal, true where either is NaN.
+    fn ne(self, o: Self) -> Self::Mask;
+    /// Neither infinite nor NaN.
+    fn finite(self) -> Self::Mask;
+    /// `if m { a } else { b }` per lane.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    fn all() -> Self::Mask;
+}
+
+/// Eight lanes in two SSE registers (baseline x86-64; NEON pairs on aarch64 through glam).
+mod sse {
     use glam::{BVec4A, Vec4};
 
-    use super::Lanes;
+    use super::{Lanes, Wide};
 
     #[derive(Clone, Copy)]
     pub(super) struct F8(Vec4, Vec4);
@@ -86,67 +121,56 @@ mod lanes {
     #[derive(Clone, Copy)]
     pub(super) struct M8(BVec4A, BVec4A);
 
-    impl F8 {
-        #[inline]
-        pub fn zero() -> Self {
-            Self(Vec4::ZERO, Vec4::ZERO)
-        }
-        #[inline]
-        pub fn one() -> Self {
-            Self(Vec4::ONE, Vec4::ONE)
-        }
-        #[inline]
-        pub fn splat(v: f32) -> Self {
+    impl Wide for F8 {
+        type Mask = M8;
+        #[inline(always)]
+        fn splat(v: f32) -> Self {
             Self(Vec4::splat(v), Vec4::splat(v))
         }
-        #[inline]
-        pub fn load(a: &Lanes) -> Self {
+        #[inline(always)]
+        fn load(a: &Lanes) -> Self {
             Self(Vec4::from_slice(&a[..4]), Vec4::from_slice(&a[4..]))
         }
-        #[inline]
-        pub fn store(self, out: &mut Lanes) {
+        #[inline(always)]
+        fn store(self, out: &mut Lanes) {
             self.0.write_to_slice(&mut out[..4]);
             self.1.write_to_slice(&mut out[4..]);
         }
-        #[inline]
-        pub fn sqrt(self) -> Self {
+        #[inline(always)]
+        fn sqrt(self) -> Self {
             Self(self.0.sqrt(), self.1.sqrt())
         }
-        #[inline]
-        pub fn max(self, o: Self) -> Self {
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
             Self(self.0.max(o.0), self.1.max(o.1))
         }
-        #[inline]
-        pub fn powf(self, e: f32) -> Self {
+        #[inline(always)]
+        fn powf(self, e: f32) -> Self {
             Self(self.0.powf(e), self.1.powf(e))
         }
-        #[inline]
-        pub fn gt(self, o: Self) -> M8 {
+        #[inline(always)]
+        fn gt(self, o: Self) -> M8 {
             M8(self.0.cmpgt(o.0), self.1.cmpgt(o.1))
         }
-        #[inline]
-        pub fn ge(self, o: Self) -> M8 {
+        #[inline(always)]
+        fn ge(self, o: Self) -> M8 {
             M8(self.0.cmpge(o.0), self.1.cmpge(o.1))
         }
-        #[inline]
-        pub fn ne(self, o: Self) -> M8 {
+        #[inline(always)]
+        fn ne(self, o: Self) -> M8 {
             M8(self.0.cmpne(o.0), self.1.cmpne(o.1))
         }
-        #[inline]
-        pub fn finite(self) -> M8 {
+        #[inline(always)]
+        fn finite(self) -> M8 {
             M8(self.0.is_finite_mask(), self.1.is_finite_mask())
         }
-        /// `if m { a } else { b }` per lane.
-        #[inline]
-        pub fn select(m: M8, a: Self, b: Self) -> Self {
+        #[inline(always)]
+        fn select(m: M8, a: Self, b: Self) -> Self {
             Self(Vec4::select(m.0, a.0, b.0), Vec4::select(m.1, a.1, b.1))
         }
-    }
-
-    impl M8 {
-        #[inline]
-        pub fn all() -> Self {
-            Self(BVec4A::splat(true), BVec4A::splat(true))
+        #[inline(always)]
+        fn all() -> M8 {
+            M8(BVec4A::splat(true), BVec4A::splat(true))
         }
     }
 
@@ -154,7 +178,7 @@ mod lanes {
         ($ty:ident, $trait:ident, $f:ident, $op:tt) => {
             impl std::ops::$trait for $ty {
                 type Output = Self;
-                #[inline]
+                #[inline(always)]
                 fn $f(self, o: Self) -> Self {
                     Self(self.0 $op o.0, self.1 $op o.1)
                 }
@@ -170,38 +194,200 @@ mod lanes {
 
     impl std::ops::Neg for F8 {
         type Output = Self;
-        #[inline]
+        #[inline(always)]
         fn neg(self) -> Self {
             Self(-self.0, -self.1)
         }
     }
 }
 
-use lanes::{F8, M8};
+/// Eight lanes in one AVX register, chosen at run time when the CPU has AVX.
+///
+/// The only `unsafe` of the crate. Safety rests on one rule of this private module: an
+/// [`avx::F8`] exists only inside [`avx::shade_avx`], a `#[target_feature(enable = "avx")]`
+/// function that [`avx::shade`] calls only after `is_x86_feature_detected!("avx")`; every
+/// method is `#[inline(always)]`, so each intrinsic is compiled into that AVX function.
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod avx {
+    use std::arch::x86_64::{
+        __m256, _CMP_EQ_OQ, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LT_OQ, _CMP_NEQ_UQ, _mm256_add_ps,
+        _mm256_and_ps, _mm256_andnot_ps, _mm256_blendv_ps, _mm256_castps256_ps128, _mm256_cmp_ps,
+        _mm256_div_ps, _mm256_extractf128_ps, _mm256_max_ps, _mm256_mul_ps, _mm256_or_ps,
+        _mm256_set_m128, _mm256_set1_ps, _mm256_sqrt_ps, _mm256_sub_ps, _mm256_xor_ps,
+    };
+
+    use glam::{Vec3, Vec4};
+
+    use super::{Lanes, Wide, shade_lanes};
+    use crate::{Lighting, Material, PointBatch};
+
+    /// Whether the CPU runs [`shade`] (detected once, then cached by the standard library).
+    #[inline]
+    pub(super) fn available() -> bool {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+
+    /// [`super::shade_lanes`] in AVX registers.
+    ///
+    /// # Panics
+    /// If the CPU has no AVX (callers check [`available`] first).
+    #[inline]
+    pub(super) fn shade(
+        lighting: &Lighting,
+        material: &Material,
+        points: &PointBatch,
+        eye: Vec3,
+    ) -> [Lanes; 3] {
+        assert!(available(), "AVX shading on a CPU without AVX");
+        // SAFETY: the CPU supports AVX, checked just above.
+        unsafe { shade_avx(lighting, material, points, eye) }
+    }
+
+    #[target_feature(enable = "avx")]
+    fn shade_avx(
+        lighting: &Lighting,
+        material: &Material,
+        points: &PointBatch,
+        eye: Vec3,
+    ) -> [Lanes; 3] {
+        shade_lanes::<F8>(lighting, material, points, eye)
+    }
+
+    #[derive(Clone, Copy)]
+    pub(super) struct F8(__m256);
+
+    /// A lane mask of [`F8`]: all bits set where true.
+    #[derive(Clone, Copy)]
+    pub(super) struct M8(__m256);
+
+    // SAFETY (every block below): AVX intrinsics on plain values, executed only inside
+    // `shade_avx` (see the module's rule), where AVX is available.
+    impl Wide for F8 {
+        type Mask = M8;
+        #[inline(always)]
+        fn splat(v: f32) -> Self {
+            Self(unsafe { _mm256_set1_ps(v) })
+        }
+        #[inline(always)]
+        fn load(a: &Lanes) -> Self {
+            let (lo, hi) = (Vec4::from_slice(&a[..4]), Vec4::from_slice(&a[4..]));
+            Self(unsafe { _mm256_set_m128(hi.into(), lo.into()) })
+        }
+        #[inline(always)]
+        fn store(self, out: &mut Lanes) {
+            let (lo, hi): (Vec4, Vec4) = unsafe {
+                (
+                    _mm256_castps256_ps128(self.0).into(),
+                    _mm256_extractf128_ps::<1>(self.0).into(),
+                )
+            };
+            lo.write_to_slice(&mut out[..4]);
+            hi.write_to_slice(&mut out[4..]);
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            Self(unsafe { _mm256_sqrt_ps(self.0) })
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            Self(unsafe { _mm256_max_ps(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn powf(self, e: f32) -> Self {
+            let mut lanes = [0.0; 8];
+            self.store(&mut lanes);
+            Self::load(&lanes.map(|x| x.powf(e)))
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> M8 {
+            M8(unsafe { _mm256_cmp_ps::<_CMP_GT_OQ>(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn ge(self, o: Self) -> M8 {
+            M8(unsafe { _mm256_cmp_ps::<_CMP_GE_OQ>(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn ne(self, o: Self) -> M8 {
+            M8(unsafe { _mm256_cmp_ps::<_CMP_NEQ_UQ>(self.0, o.0) })
+        }
+        /// `|x| < inf`, false for NaN.
+        #[inline(always)]
+        fn finite(self) -> M8 {
+            M8(unsafe {
+                let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), self.0);
+                _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps(f32::INFINITY))
+            })
+        }
+        #[inline(always)]
+        fn select(m: M8, a: Self, b: Self) -> Self {
+            Self(unsafe { _mm256_blendv_ps(b.0, a.0, m.0) })
+        }
+        #[inline(always)]
+        fn all() -> M8 {
+            M8(unsafe {
+                let z = _mm256_set1_ps(0.0);
+                _mm256_cmp_ps::<_CMP_EQ_OQ>(z, z)
+            })
+        }
+    }
+
+    macro_rules! binary {
+        ($ty:ident, $trait:ident, $f:ident, $intr:ident) => {
+            impl std::ops::$trait for $ty {
+                type Output = Self;
+                #[inline(always)]
+                fn $f(self, o: Self) -> Self {
+                    Self(unsafe { $intr(self.0, o.0) })
+                }
+            }
+        };
+    }
+    binary!(F8, Add, add, _mm256_add_ps);
+    binary!(F8, Sub, sub, _mm256_sub_ps);
+    binary!(F8, Mul, mul, _mm256_mul_ps);
+    binary!(F8, Div, div, _mm256_div_ps);
+    binary!(M8, BitAnd, bitand, _mm256_and_ps);
+    binary!(M8, BitOr, bitor, _mm256_or_ps);
+
+    impl std::ops::Neg for F8 {
+        type Output = Self;
+        #[inline(always)]
+        fn neg(self) -> Self {
+            Self(unsafe { _mm256_xor_ps(self.0, _mm256_set1_ps(-0.0)) })
+        }
+    }
+}
+
+/// `[f(0), f(1), f(2)]`, spelled out: `array::map` is not inlined into the AVX function.
+#[inline(always)]
+fn arr3<W>(f: impl Fn(usize) -> W) -> [W; 3] {
+    [f(0), f(1), f(2)]
+}
 
 /// `x.x y.x + ...`: the dot product in the scalar model's order, `(x x' + y y') + z z'`.
-#[inline]
-fn dot(a: [F8; 3], b: [F8; 3]) -> F8 {
+#[inline(always)]
+fn dot<W: Wide>(a: [W; 3], b: [W; 3]) -> W {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// `normalize_or_zero` of eight vectors: `v / |v|`, or zero where `1 / |v|` is not a finite
 /// positive number (as glam's, so that lanes match the scalar model).
-#[inline]
-fn normalize_or_zero(v: [F8; 3]) -> [F8; 3] {
-    let rcp = F8::one() / dot(v, v).sqrt();
-    let ok = rcp.finite() & rcp.gt(F8::zero());
-    v.map(|c| F8::select(ok, c * rcp, F8::zero()))
+#[inline(always)]
+fn normalize_or_zero<W: Wide>(v: [W; 3]) -> [W; 3] {
+    let rcp = W::splat(1.0) / dot(v, v).sqrt();
+    let ok = rcp.finite() & rcp.gt(W::splat(0.0));
+    arr3(|c| W::select(ok, v[c] * rcp, W::splat(0.0)))
 }
 
 /// `x^e` per lane for `x >= 0`: repeated squaring for integer `e` in `0..=1024`
 /// (relative error about `e * 2^-24`), libm's `powf` otherwise.
-#[inline]
-fn pow8(x: F8, e: f32) -> F8 {
+#[inline(always)]
+fn pow8<W: Wide>(x: W, e: f32) -> W {
     let Some(mut k) = squaring_exponent(e) else {
         return x.powf(e);
     };
-    let mut result = F8::one();
+    let mut result = W::splat(1.0);
     let mut base = x;
     while k != 0 {
         if k & 1 != 0 {
@@ -221,7 +407,100 @@ fn pow8(x: F8, e: f32) -> F8 {
 #[must_use]
 pub fn pow_lanes(x: &Lanes, e: f32) -> Lanes {
     let mut out = [0.0; LANES];
-    pow8(F8::load(x), e).store(&mut out);
+    pow8(sse::F8::load(x), e).store(&mut out);
+    out
+}
+
+/// The body of [`Lighting::shade_batch`] for one lane type.
+#[inline(always)]
+fn shade_lanes<W: Wide>(
+    lighting: &Lighting,
+    material: &Material,
+    points: &PointBatch,
+    eye: Vec3,
+) -> [Lanes; 3] {
+    let zero = W::splat(0.0);
+    let one = W::splat(1.0);
+    let p = arr3(|c| W::load(&points.p[c]));
+    let tint = arr3(|c| W::load(&points.tint[c]));
+    let n = normalize_or_zero(arr3(|c| W::load(&points.n[c])));
+    // V = normalize_or_zero(eye - p).
+    let v = normalize_or_zero(arr3(|c| W::splat(eye[c]) - p[c]));
+    // I = Ka Ia, with Ka and Kd tinted as `Material { ka: ka * t, kd: kd * t }`.
+    let mut acc = arr3(|c| (W::splat(material.ka[c]) * tint[c]) * W::splat(lighting.ambient[c]));
+    let kd = arr3(|c| W::splat(material.kd[c]) * tint[c]);
+    let blinn = lighting.specular == SpecularModel::Blinn;
+    for light in &lighting.lights {
+        // L, the light's factor att * spot (radiance = Il * factor), and where it arrives.
+        let (l, mut live, factor) = match *light {
+            Light::Directional { direction, .. } => {
+                (arr3(|c| W::splat(-direction[c])), W::all(), None)
+            }
+            Light::Point {
+                position,
+                attenuation,
+                ..
+            }
+            | Light::Spot {
+                position,
+                attenuation,
+                ..
+            } => {
+                let to = arr3(|c| W::splat(position[c]) - p[c]);
+                let d = dot(to, to).sqrt();
+                let mut live = d.gt(zero) & d.finite();
+                let l = arr3(|c| to[c] / d);
+                // att = 1 / (d^p + K); d^0 = 1 for every d, as in libm's powf.
+                let dp = if attenuation.p == 0.0 {
+                    one
+                } else {
+                    pow8(d, attenuation.p)
+                };
+                let mut factor = one / (dp + W::splat(attenuation.k));
+                if let Light::Spot {
+                    direction,
+                    cos_cutoff,
+                    exponent,
+                    ..
+                } = *light
+                {
+                    // Warn: spot = max(cos a, 0)^e with cos a = D.(-L), none outside the cone.
+                    let cos_a = dot(arr3(|c| W::splat(direction[c])), arr3(|c| -l[c]));
+                    live = live & cos_a.ge(W::splat(cos_cutoff));
+                    factor = factor * pow8(cos_a.max(zero), exponent);
+                }
+                (l, live, Some(factor))
+            }
+        };
+        // N.L, and spec from R.V or N.H clamped at 0 (0 where H is undefined).
+        let ndl = dot(n, l);
+        live = live & ndl.gt(zero);
+        let spec = if blinn {
+            let h = normalize_or_zero(arr3(|c| l[c] + v[c]));
+            let defined = h[0].ne(zero) | h[1].ne(zero) | h[2].ne(zero);
+            let nh = dot(n, h).max(zero);
+            W::select(defined, pow8(nh, material.n), zero)
+        } else {
+            let s = W::splat(2.0) * ndl;
+            let r = arr3(|c| s * n[c] - l[c]);
+            pow8(dot(r, v).max(zero), material.n)
+        };
+        // I += (Il att spot) Kd (N.L) + (Il att spot) Ks spec, where the light arrives.
+        let intensity = light.intensity();
+        for c in 0..3 {
+            let radiance = match factor {
+                Some(f) => W::splat(intensity[c]) * f,
+                None => W::splat(intensity[c]),
+            };
+            let diffuse = radiance * kd[c] * ndl;
+            let specular = radiance * W::splat(material.ks[c]) * spec;
+            acc[c] = W::select(live, acc[c] + (diffuse + specular), acc[c]);
+        }
+    }
+    let mut out = [[0.0; LANES]; 3];
+    for (o, a) in out.iter_mut().zip(acc) {
+        a.store(o);
+    }
     out
 }
 
@@ -237,89 +516,23 @@ impl Lighting {
     /// are returned as they come; the caller decides what to draw.
     #[must_use]
     pub fn shade_batch(&self, material: &Material, points: &PointBatch, eye: Vec3) -> [Lanes; 3] {
-        let p = points.p.each_ref().map(F8::load);
-        let tint = points.tint.each_ref().map(F8::load);
-        let n = normalize_or_zero(points.n.each_ref().map(F8::load));
-        // V = normalize_or_zero(eye - p).
-        let v = normalize_or_zero([0, 1, 2].map(|c| F8::splat(eye[c]) - p[c]));
-        // I = Ka Ia, with Ka and Kd tinted as `Material { ka: ka * t, kd: kd * t }`.
-        let mut acc =
-            [0, 1, 2].map(|c| (F8::splat(material.ka[c]) * tint[c]) * F8::splat(self.ambient[c]));
-        let kd = [0, 1, 2].map(|c| F8::splat(material.kd[c]) * tint[c]);
-        let blinn = self.specular == SpecularModel::Blinn;
-        for light in &self.lights {
-            // L, the light's factor att * spot (radiance = Il * factor), and where it arrives.
-            let (l, mut live, factor) = match *light {
-                Light::Directional { direction, .. } => (
-                    [0, 1, 2].map(|c| F8::splat(-direction[c])),
-                    M8::all(),
-                    None,
-                ),
-                Light::Point {
-                    position,
-                    attenuation,
-                    ..
-                }
-                | Light::Spot {
-                    position,
-                    attenuation,
-                    ..
-                } => {
-                    let to = [0, 1, 2].map(|c| F8::splat(position[c]) - p[c]);
-                    let d = dot(to, to).sqrt();
-                    let mut live = d.gt(F8::zero()) & d.finite();
-                    let l = to.map(|c| c / d);
-                    // att = 1 / (d^p + K); d^0 = 1 for every d, as in libm's powf.
-                    let dp = if attenuation.p == 0.0 {
-                        F8::one()
-                    } else {
-                        pow8(d, attenuation.p)
-                    };
-                    let mut factor = F8::one() / (dp + F8::splat(attenuation.k));
-                    if let Light::Spot {
-                        direction,
-                        cos_cutoff,
-                        exponent,
-                        ..
-                    } = *light
-                    {
-                        // Warn: spot = max(cos a, 0)^e with cos a = D.(-L), none outside the cone.
-                        let cos_a = dot([0, 1, 2].map(|c| F8::splat(direction[c])), l.map(|c| -c));
-                        live = live & cos_a.ge(F8::splat(cos_cutoff));
-                        factor = factor * pow8(cos_a.max(F8::zero()), exponent);
-                    }
-                    (l, live, Some(factor))
-                }
-            };
-            // N.L, and spec from R.V or N.H clamped at 0 (0 where H is undefined).
-            let ndl = dot(n, l);
-            live = live & ndl.gt(F8::zero());
-            let spec = if blinn {
-                let h = normalize_or_zero([0, 1, 2].map(|c| l[c] + v[c]));
-                let defined = h[0].ne(F8::zero()) | h[1].ne(F8::zero()) | h[2].ne(F8::zero());
-                let nh = dot(n, h).max(F8::zero());
-                F8::select(defined, pow8(nh, material.n), F8::zero())
-            } else {
-                let s = F8::splat(2.0) * ndl;
-                let r = [0, 1, 2].map(|c| s * n[c] - l[c]);
-                pow8(dot(r, v).max(F8::zero()), material.n)
-            };
-            // I += (Il att spot) Kd (N.L) + (Il att spot) Ks spec, where the light arrives.
-            let intensity = light.intensity();
-            for c in 0..3 {
-                let radiance = match factor {
-                    Some(f) => F8::splat(intensity[c]) * f,
-                    None => F8::splat(intensity[c]),
-                };
-                let diffuse = radiance * kd[c] * ndl;
-                let specular = radiance * F8::splat(material.ks[c]) * spec;
-                acc[c] = F8::select(live, acc[c] + (diffuse + specular), acc[c]);
-            }
+        #[cfg(target_arch = "x86_64")]
+        if avx::available() {
+            return avx::shade(self, material, points, eye);
         }
-        let mut out = [[0.0; LANES]; 3];
-        for (o, a) in out.iter_mut().zip(acc) {
-            a.store(o);
-        }
-        out
+        shade_lanes::<sse::F8>(self, material, points, eye)
+    }
+
+    /// [`Lighting::shade_batch`] in SSE registers whatever the CPU (for tests that compare
+    /// the two lane types).
+    #[doc(hidden)]
+    #[must_use]
+    pub fn shade_batch_sse(
+        &self,
+        material: &Material,
+        points: &PointBatch,
+        eye: Vec3,
+    ) -> [Lanes; 3] {
+        shade_lanes::<sse::F8>(self, material, points, eye)
     }
 }

@@ -110,3 +110,52 @@ fn head_on_lane_sums_the_three_terms() {
         );
     }
 }
+
+fn any_f32() -> impl Strategy<Value = f32> {
+    prop_oneof![
+        8 => -4.0f32..4.0,
+        1 => Just(0.0f32),
+        1 => Just(-0.0f32),
+        1 => Just(f32::NAN),
+        1 => Just(f32::INFINITY),
+        1 => Just(1e30f32),
+    ]
+}
+
+fn any_v3() -> impl Strategy<Value = Vec3> {
+    (any_f32(), any_f32(), any_f32()).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+proptest! {
+    /// The AVX lanes (taken when the CPU has AVX) and the SSE lanes give the same bits, for
+    /// ordinary and hostile inputs (zero normals, NaN, infinities) and every light kind.
+    #[test]
+    fn avx_and_sse_lanes_agree_to_the_bit(
+        pts in prop::collection::vec((any_v3(), any_v3(), any_v3()), LANES),
+        n in prop_oneof![Just(0.0f32), Just(1.0), Just(40.0), Just(7.5), 0.0f32..300.0],
+        light in (v3(), unit(), 0.0f32..3.0, 0.0f32..2.0),
+        blinn in any::<bool>(),
+        eye in any_v3(),
+    ) {
+        let lighting = Lighting {
+            ambient: Vec3::new(0.2, 0.3, 0.4),
+            lights: vec![
+                Light::point(light.0, Vec3::new(1.0, 0.9, 0.8))
+                    .with_attenuation(Attenuation { p: light.2, k: light.3 }),
+                Light::directional(light.1, Vec3::new(0.5, 0.6, 0.7)),
+                Light::spot(Vec3::new(0.0, 0.0, 4.0), Vec3::NEG_Z, Vec3::ONE, 35.0, 3.0),
+            ],
+            specular: if blinn { SpecularModel::Blinn } else { SpecularModel::Phong },
+        };
+        let m = Material::new(Vec3::splat(0.3), Vec3::new(0.7, 0.5, 0.3), Vec3::splat(0.5), n);
+        let mut batch = PointBatch::default();
+        for (i, (p, nrm, t)) in pts.iter().enumerate() {
+            batch.set(i, *p, *nrm, *t);
+        }
+        let fast = lighting.shade_batch(&m, &batch, eye);
+        let sse = lighting.shade_batch_sse(&m, &batch, eye);
+        for c in 0..3 {
+            prop_assert_eq!(fast[c].map(f32::to_bits), sse[c].map(f32::to_bits), "channel {}", c);
+        }
+    }
+}
