@@ -113,7 +113,8 @@ impl Viewport {
         let q = 1.0 / c.w;
         let fx = (c.x * q + 1.0) * self.sx;
         let fy = (1.0 - c.y * q) * self.sy;
-        let z = (c.z * q).mul_add(0.5, 0.5);
+        // Not `mul_add`: without FMA in the target that is a libm call, per vertex.
+        let z = (c.z * q) * 0.5 + 0.5;
         // The comparisons are false for NaN, so NaN never gets through.
         if !(fx.abs() <= LIMIT && fy.abs() <= LIMIT && z.is_finite()) {
             return None;

@@ -287,7 +287,7 @@ fn draw_chart(
     ))
     .map_err(plot_error)?;
 
-    // The legend, top left inside the plot (both panels grow towards the top right).
+    // The legend, in the corner of the plot that the curves cross least.
     let rows: Vec<(RGBColor, Sample, &str)> = chart
         .series
         .iter()
@@ -300,14 +300,29 @@ fn draw_chart(
         )
         .collect();
     let sample = 34;
-    let text_x = 10 + sample + 8;
+    let text_x = 8 + sample + 8;
     let widest = rows
         .iter()
         .map(|r| text_width(r.2, LEGEND_SIZE))
         .fold(0.0, f32::max);
-    let (lx, ly) = (10, 10);
     let box_w = text_x + widest.ceil() as i32 + 8;
     let box_h = rows.len() as i32 * LEGEND_LINE + 8;
+    let to_area = |p: &(f64, f64)| {
+        let (bx, by) = plot.backend_coord(p);
+        (bx - px as i32, by - py as i32)
+    };
+    let paths: Vec<Vec<(i32, i32)>> = chart
+        .series
+        .iter()
+        .map(|s| s.points.iter().map(to_area).collect())
+        .chain(chart.fits.iter().map(|(_, l, _)| {
+            [(0.0, l.at(0.0)), (x_data, l.at(x_data))]
+                .iter()
+                .map(to_area)
+                .collect()
+        }))
+        .collect();
+    let (lx, ly) = legend_corner(&paths, (pw as i32, ph as i32), (box_w, box_h));
     area.draw(&Rectangle::new(
         [(lx, ly), (lx + box_w, ly + box_h)],
         WHITE.filled(),
@@ -356,8 +371,81 @@ fn draw_chart(
     Ok(())
 }
 
+/// Space between a legend and the plot's frame.
+const LEGEND_INSET: i32 = 10;
+
+/// The top-left corner of a `size` legend in the corner of a `plot`-sized area that the
+/// polylines `paths` cross least: top left, bottom right, top right, bottom left, the first on
+/// a tie.
+fn legend_corner(paths: &[Vec<(i32, i32)>], plot: (i32, i32), size: (i32, i32)) -> (i32, i32) {
+    let (right, bottom) = (
+        plot.0 - size.0 - LEGEND_INSET,
+        plot.1 - size.1 - LEGEND_INSET,
+    );
+    let corners = [
+        (LEGEND_INSET, LEGEND_INSET),
+        (right, bottom),
+        (right, LEGEND_INSET),
+        (LEGEND_INSET, bottom),
+    ];
+    // Points every few pixels along each segment (and the markers at its ends), counted if
+    // they fall in the box grown by a marker's radius.
+    let inside = |(x0, y0): (i32, i32)| {
+        let r = 5;
+        let mut count = 0;
+        for path in paths {
+            for pair in path.windows(2) {
+                let (a, b) = (pair[0], pair[1]);
+                let steps = (a.0 - b.0).abs().max((a.1 - b.1).abs()).max(1) / 3 + 1;
+                for k in 0..=steps {
+                    let t = f64::from(k) / f64::from(steps);
+                    let x = f64::from(a.0) + t * f64::from(b.0 - a.0);
+                    let y = f64::from(a.1) + t * f64::from(b.1 - a.1);
+                    let (x, y) = (x.round() as i32, y.round() as i32);
+                    if (x0 - r..=x0 + size.0 + r).contains(&x)
+                        && (y0 - r..=y0 + size.1 + r).contains(&y)
+                    {
+                        count += 1;
+                    }
+                }
+            }
+            count += path
+                .iter()
+                .filter(|&&(x, y)| {
+                    (x0 - r..=x0 + size.0 + r).contains(&x)
+                        && (y0 - r..=y0 + size.1 + r).contains(&y)
+                })
+                .count();
+        }
+        count
+    };
+    corners
+        .into_iter()
+        .min_by_key(|&c| inside(c))
+        .unwrap_or(corners[0])
+}
+
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    #[test]
+    fn the_legend_avoids_the_curves() {
+        let plot = (400, 300);
+        let size = (150, 80);
+        // Rising from bottom left to top right: the top left is free.
+        let rising = vec![vec![(0, 300), (400, 0)]];
+        assert_eq!(legend_corner(&rising, plot, size), (10, 10));
+        // Along the top: the bottom right is the first free corner.
+        let top = vec![vec![(0, 20), (400, 20)]];
+        assert_eq!(legend_corner(&top, plot, size), (240, 210));
+        // Along the top and down the right side: the bottom left.
+        let hook = vec![vec![(0, 20), (390, 20), (390, 300)]];
+        assert_eq!(legend_corner(&hook, plot, size), (10, 210));
+        // Nothing to avoid: top left.
+        assert_eq!(legend_corner(&[], plot, size), (10, 10));
+    }
+
     use super::*;
 
     #[test]

@@ -275,7 +275,7 @@ pub fn run(illum: &Illum, frames: u32) -> Result<(), String> {
         fits: triangle_fit
             .map(|l| {
                 let text = format!(
-                    "least-squares line, 1 thread: {:.0} ms + {:.0} ms per million",
+                    "least-squares line, 1 thread: {:.0} + {:.0} ms per million",
                     l.intercept, l.slope
                 );
                 (plot::BLUE, l, text)
@@ -306,7 +306,7 @@ pub fn run(illum: &Illum, frames: u32) -> Result<(), String> {
         ));
         if let Some(l) = fit {
             let text = format!(
-                "line, {label}, 1 thread: {:.0} ms + {:.0} ms per Mpx",
+                "least-squares line, 1 thread: {:.0} + {:.0} ms per Mpx",
                 l.intercept, l.slope
             );
             pixels.fits.push((color, l, text));
