@@ -446,8 +446,6 @@ mod tests {
         assert_eq!(legend_corner(&[], plot, size), (10, 10));
     }
 
-    use super::*;
-
     #[test]
     fn ticks_are_one_two_five() {
         // 4.2 / 6 = 0.7 -> 1; 310 / 6 = 51.7 -> 100; 8.7 / 6 = 1.45 -> 2; 0.3 / 6 = 0.05 -> 0.05.
