@@ -449,14 +449,15 @@ fn shade_lanes<W: Wide>(
                 let to = arr3(|c| W::splat(position[c]) - p[c]);
                 let d = dot(to, to).sqrt();
                 let mut live = d.gt(zero) & d.finite();
-                let l = arr3(|c| to[c] / d);
-                // att = 1 / (d^p + K); d^0 = 1 for every d, as in libm's powf.
-                let dp = if attenuation.p == 0.0 {
-                    one
+                let inv_d = one / d;
+                let l = arr3(|c| to[c] * inv_d);
+                // att = 1 / (d^p + K); d^0 = 1 for every d, as in libm's powf, so that p = 0
+                // gives one factor for every lane (the same IEEE division, done once).
+                let mut factor = if attenuation.p == 0.0 {
+                    W::splat(1.0 / (1.0 + attenuation.k))
                 } else {
-                    pow8(d, attenuation.p)
+                    one / (pow8(d, attenuation.p) + W::splat(attenuation.k))
                 };
-                let mut factor = one / (dp + W::splat(attenuation.k));
                 if let Light::Spot {
                     direction,
                     cos_cutoff,

@@ -277,7 +277,8 @@ impl Light {
 fn towards(position: Vec3, p: Vec3) -> Option<(Vec3, f32)> {
     let to_light = position - p;
     let distance = to_light.length();
-    (distance > 0.0 && distance.is_finite()).then(|| (to_light / distance, distance))
+    // One division and three products (as the eight-lane batch does, to the bit).
+    (distance > 0.0 && distance.is_finite()).then(|| (to_light * (1.0 / distance), distance))
 }
 
 fn check_direction(direction: Vec3) -> Result<(), LightingError> {

@@ -166,7 +166,11 @@ fn draw_chart(
     let (pw, ph) = (width - LEFT - RIGHT, height - TOP - BOTTOM);
     let all = || chart.series.iter().flat_map(|s| s.points.iter().copied());
     let x_data = all().map(|p| p.0).fold(0.0, f64::max);
-    let y_data = all().map(|p| p.1).fold(0.0, f64::max);
+    // The reference lines stay inside the frame too.
+    let y_data = all()
+        .map(|p| p.1)
+        .chain(chart.fits.iter().map(|f| f.1.at(x_data)))
+        .fold(0.0, f64::max);
     // Room past the last point, so no marker sits on the frame.
     let x_end = (x_data * 1.05).max(1e-9);
     let y_end = (y_data * 1.1).max(1e-9);
