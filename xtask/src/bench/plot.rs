@@ -173,8 +173,6 @@ fn draw_chart(
         .fold(0.0, f64::max);
     // Room past the last point, so no marker sits on the frame.
     let x_end = (x_data * 1.05).max(1e-9);
-    let y_end = (y_data * 1.1).max(1e-9);
-    let (x_step, y_step) = (tick_step(x_end, 6), tick_step(y_end, 6));
     let ticks = |end: f64, step: f64| {
         (0..)
             .map(move |i| f64::from(i) * step)
@@ -203,12 +201,57 @@ fn draw_chart(
         color: INK,
     });
 
+    // The legend goes in the corner of the plot that the curves cross least; if they cross
+    // every corner, the y axis grows until one is free (up to three times the data).
+    let rows: Vec<(RGBColor, Sample, &str)> = chart
+        .series
+        .iter()
+        .map(|s| (s.color, Sample::Series(s.style), s.label.as_str()))
+        .chain(
+            chart
+                .fits
+                .iter()
+                .map(|(c, _, text)| (*c, Sample::Fit, text.as_str())),
+        )
+        .collect();
+    let sample = 34;
+    let text_x = 8 + sample + 8;
+    let widest = rows
+        .iter()
+        .map(|r| text_width(r.2, LEGEND_SIZE))
+        .fold(0.0, f32::max);
+    let box_w = text_x + widest.ceil() as i32 + 8;
+    let box_h = rows.len() as i32 * LEGEND_LINE + 8;
     let root = canvas.area();
     let area = root.shrink((px, py), (pw, ph));
+    let mut y_end = (y_data * 1.1).max(1e-9);
+    let ((lx, ly), mut plot) = loop {
+        let plot = ChartBuilder::on(&area)
+            .build_cartesian_2d(0f64..x_end, 0f64..y_end)
+            .map_err(plot_error)?;
+        let to_area = |p: &(f64, f64)| {
+            let (bx, by) = plot.backend_coord(p);
+            (bx - px as i32, by - py as i32)
+        };
+        let paths: Vec<Vec<(i32, i32)>> = chart
+            .series
+            .iter()
+            .map(|s| s.points.iter().map(to_area).collect())
+            .chain(chart.fits.iter().map(|(_, l, _)| {
+                [(0.0, l.at(0.0)), (x_data, l.at(x_data))]
+                    .iter()
+                    .map(to_area)
+                    .collect()
+            }))
+            .collect();
+        let (corner, hits) = legend_corner(&paths, (pw as i32, ph as i32), (box_w, box_h));
+        if hits == 0 || y_end > 3.0 * y_data {
+            break (corner, plot);
+        }
+        y_end *= 1.08;
+    };
+    let (x_step, y_step) = (tick_step(x_end, 6), tick_step(y_end, 6));
     area.fill(&WHITE).map_err(plot_error)?;
-    let mut plot = ChartBuilder::on(&area)
-        .build_cartesian_2d(0f64..x_end, 0f64..y_end)
-        .map_err(plot_error)?;
     for v in ticks(x_end, x_step) {
         plot.draw_series(LineSeries::new(
             [(v, 0.0), (v, y_end)],
@@ -291,42 +334,6 @@ fn draw_chart(
     ))
     .map_err(plot_error)?;
 
-    // The legend, in the corner of the plot that the curves cross least.
-    let rows: Vec<(RGBColor, Sample, &str)> = chart
-        .series
-        .iter()
-        .map(|s| (s.color, Sample::Series(s.style), s.label.as_str()))
-        .chain(
-            chart
-                .fits
-                .iter()
-                .map(|(c, _, text)| (*c, Sample::Fit, text.as_str())),
-        )
-        .collect();
-    let sample = 34;
-    let text_x = 8 + sample + 8;
-    let widest = rows
-        .iter()
-        .map(|r| text_width(r.2, LEGEND_SIZE))
-        .fold(0.0, f32::max);
-    let box_w = text_x + widest.ceil() as i32 + 8;
-    let box_h = rows.len() as i32 * LEGEND_LINE + 8;
-    let to_area = |p: &(f64, f64)| {
-        let (bx, by) = plot.backend_coord(p);
-        (bx - px as i32, by - py as i32)
-    };
-    let paths: Vec<Vec<(i32, i32)>> = chart
-        .series
-        .iter()
-        .map(|s| s.points.iter().map(to_area).collect())
-        .chain(chart.fits.iter().map(|(_, l, _)| {
-            [(0.0, l.at(0.0)), (x_data, l.at(x_data))]
-                .iter()
-                .map(to_area)
-                .collect()
-        }))
-        .collect();
-    let (lx, ly) = legend_corner(&paths, (pw as i32, ph as i32), (box_w, box_h));
     area.draw(&Rectangle::new(
         [(lx, ly), (lx + box_w, ly + box_h)],
         WHITE.filled(),
@@ -380,8 +387,12 @@ const LEGEND_INSET: i32 = 10;
 
 /// The top-left corner of a `size` legend in the corner of a `plot`-sized area that the
 /// polylines `paths` cross least: top left, bottom right, top right, bottom left, the first on
-/// a tie.
-fn legend_corner(paths: &[Vec<(i32, i32)>], plot: (i32, i32), size: (i32, i32)) -> (i32, i32) {
+/// a tie; with the number of curve samples it covers.
+fn legend_corner(
+    paths: &[Vec<(i32, i32)>],
+    plot: (i32, i32),
+    size: (i32, i32),
+) -> ((i32, i32), usize) {
     let (right, bottom) = (
         plot.0 - size.0 - LEGEND_INSET,
         plot.1 - size.1 - LEGEND_INSET,
@@ -425,8 +436,9 @@ fn legend_corner(paths: &[Vec<(i32, i32)>], plot: (i32, i32), size: (i32, i32)) 
     };
     corners
         .into_iter()
-        .min_by_key(|&c| inside(c))
-        .unwrap_or(corners[0])
+        .map(|c| (c, inside(c)))
+        .min_by_key(|&(_, hits)| hits)
+        .unwrap_or((corners[0], 0))
 }
 
 #[cfg(test)]
@@ -439,15 +451,23 @@ mod tests {
         let size = (150, 80);
         // Rising from bottom left to top right: the top left is free.
         let rising = vec![vec![(0, 300), (400, 0)]];
-        assert_eq!(legend_corner(&rising, plot, size), (10, 10));
+        assert_eq!(legend_corner(&rising, plot, size), ((10, 10), 0));
         // Along the top: the bottom right is the first free corner.
         let top = vec![vec![(0, 20), (400, 20)]];
-        assert_eq!(legend_corner(&top, plot, size), (240, 210));
+        assert_eq!(legend_corner(&top, plot, size), ((240, 210), 0));
         // Along the top and down the right side: the bottom left.
         let hook = vec![vec![(0, 20), (390, 20), (390, 300)]];
-        assert_eq!(legend_corner(&hook, plot, size), (10, 210));
+        assert_eq!(legend_corner(&hook, plot, size), ((10, 210), 0));
         // Nothing to avoid: top left.
-        assert_eq!(legend_corner(&[], plot, size), (10, 10));
+        assert_eq!(legend_corner(&[], plot, size), ((10, 10), 0));
+        // A frame inside the plot crosses every corner; the caller is told.
+        let around = vec![vec![(20, 20), (380, 20), (380, 280), (20, 280), (20, 20)]];
+        assert!(legend_corner(&around, plot, size).1 > 0);
+        // Crossed everywhere, but least at the bottom right (one short segment there).
+        let mut busy = around.clone();
+        busy.push(vec![(0, 40), (400, 40)]);
+        busy.push(vec![(100, 0), (100, 300)]);
+        assert_eq!(legend_corner(&busy, plot, size).0, (240, 210));
     }
 
     #[test]

@@ -165,7 +165,7 @@ fn print_fits(what: &str, unit: &str, series: &[Vec<(f64, f64)>; 2]) -> Option<L
         if let Some(line) = Line::fit(pts) {
             println!(
                 "  {what}, {threads} thread{}: {:.1} ms + {:.1} ms per {unit} \
-                 (points within {:.0}% of the line)",
+                 (worst point {:.0}% off it)",
                 if *threads == 1 { "" } else { "s" },
                 line.intercept,
                 line.slope,
