@@ -35,8 +35,9 @@ fn err(path: &Path, element: impl Into<String>, message: impl Into<String>) -> M
 /// [`Model::notes`]). POSITION, NORMAL, TEXCOORD_0 and COLOR_0 are read with any component type
 /// allowed by the specification (normalized integers become floats). Primitives without normals
 /// get the smooth normals of their own triangles, missing UVs are (0, 0), missing colours white.
-/// Each glTF material becomes one [`ModelMaterial::Gltf`] at the same index; primitives without
-/// a material use a trailing [`GltfMaterial::default`]. Cameras (perspective only) and
+/// Each glTF material becomes one [`ModelMaterial::Gltf`] at the same index (factors and the
+/// base colour, metallic-roughness and emissive texture references: image, wrap modes and
+/// coordinate set); primitives without a material use a trailing [`GltfMaterial::default`]. Cameras (perspective only) and
 /// KHR_lights_punctual lights are returned in world space: they look down their node's -Z with
 /// +Y up.
 ///
@@ -748,19 +749,27 @@ fn material(
     m: &gltf::Material<'_>,
 ) -> Result<GltfMaterial, MeshError> {
     let pbr = m.pbr_metallic_roughness();
-    let base_color_texture = match pbr.base_color_texture() {
-        Some(info) => {
-            let tex = info.texture();
-            let sampler = tex.sampler();
-            Some(TextureRef {
-                image: image_source(path, dir, buffers, &tex.source())?,
-                tex_coord: info.tex_coord(),
-                wrap_s: wrap(sampler.wrap_s()),
-                wrap_t: wrap(sampler.wrap_t()),
-            })
-        }
-        None => None,
+    let texture = |tex: gltf::Texture<'_>, tex_coord: u32| -> Result<TextureRef, MeshError> {
+        let sampler = tex.sampler();
+        Ok(TextureRef {
+            image: image_source(path, dir, buffers, &tex.source())?,
+            tex_coord,
+            wrap_s: wrap(sampler.wrap_s()),
+            wrap_t: wrap(sampler.wrap_t()),
+        })
     };
+    let base_color_texture = pbr
+        .base_color_texture()
+        .map(|i| texture(i.texture(), i.tex_coord()))
+        .transpose()?;
+    let metallic_roughness_texture = pbr
+        .metallic_roughness_texture()
+        .map(|i| texture(i.texture(), i.tex_coord()))
+        .transpose()?;
+    let emissive_texture = m
+        .emissive_texture()
+        .map(|i| texture(i.texture(), i.tex_coord()))
+        .transpose()?;
     let strength = m.emissive_strength().unwrap_or(1.0);
     Ok(GltfMaterial {
         name: m.name().map(str::to_owned),
@@ -768,7 +777,9 @@ fn material(
         base_color_texture,
         metallic: pbr.metallic_factor(),
         roughness: pbr.roughness_factor(),
+        metallic_roughness_texture,
         emissive: m.emissive_factor().map(|e| e * strength),
+        emissive_texture,
         alpha_mode: match m.alpha_mode() {
             gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
             gltf::material::AlphaMode::Mask => AlphaMode::Mask,

@@ -84,8 +84,13 @@ pub struct GltfMaterial {
     pub metallic: f32,
     /// `roughnessFactor`.
     pub roughness: f32,
+    /// `metallicRoughnessTexture`: linear data, blue = metallic and green = roughness, each
+    /// multiplying its factor.
+    pub metallic_roughness_texture: Option<TextureRef>,
     /// `emissiveFactor` (times `KHR_materials_emissive_strength` when present).
     pub emissive: [f32; 3],
+    /// `emissiveTexture`: sRGB, multiplying `emissive`.
+    pub emissive_texture: Option<TextureRef>,
     /// `alphaMode`.
     pub alpha_mode: AlphaMode,
     /// `alphaCutoff` (0.5 unless given).
@@ -103,7 +108,9 @@ impl Default for GltfMaterial {
             base_color_texture: None,
             metallic: 1.0,
             roughness: 1.0,
+            metallic_roughness_texture: None,
             emissive: [0.0; 3],
+            emissive_texture: None,
             alpha_mode: AlphaMode::Opaque,
             alpha_cutoff: 0.5,
             double_sided: false,

@@ -73,11 +73,11 @@ const DOC: &str = r#"{
   ],
   "materials": [{"name": "paint",
     "pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.25, 1, 1], "metallicFactor": 0.1, "roughnessFactor": 0.7,
-                             "baseColorTexture": {"index": 0}},
-    "emissiveFactor": [0.1, 0, 0], "alphaMode": "MASK", "alphaCutoff": 0.3, "doubleSided": true}],
-  "textures": [{"source": 0, "sampler": 0}],
+                             "baseColorTexture": {"index": 0}, "metallicRoughnessTexture": {"index": 1}},
+    "emissiveFactor": [0.1, 0, 0], "emissiveTexture": {"index": 0, "texCoord": 1}, "alphaMode": "MASK", "alphaCutoff": 0.3, "doubleSided": true}],
+  "textures": [{"source": 0, "sampler": 0}, {"source": 1}],
   "samplers": [{"wrapS": 33071, "wrapT": 33648}],
-  "images": [{"uri": "tex%20ture.png"}],
+  "images": [{"uri": "tex%20ture.png"}, {"uri": "mr.png"}],
   "buffers": [BUFFER],
   "bufferViews": [
     {"buffer": 0, "byteOffset": 0, "byteLength": 36},
@@ -186,6 +186,19 @@ fn check_model(m: &Model, dir: &Path) {
     assert_eq!(
         (tex.wrap_s, tex.wrap_t, tex.tex_coord),
         (Wrap::ClampToEdge, Wrap::MirroredRepeat, 0)
+    );
+    // The metallic-roughness texture has no sampler (repeat); the emissive one names set 1.
+    let mr = paint.metallic_roughness_texture.as_ref().unwrap();
+    assert_eq!(mr.image, ImageSource::Path(dir.join("mr.png")));
+    assert_eq!(
+        (mr.wrap_s, mr.wrap_t, mr.tex_coord),
+        (Wrap::Repeat, Wrap::Repeat, 0)
+    );
+    let e = paint.emissive_texture.as_ref().unwrap();
+    assert_eq!(e.image, ImageSource::Path(dir.join("tex ture.png")));
+    assert_eq!(
+        (e.wrap_s, e.wrap_t, e.tex_coord),
+        (Wrap::ClampToEdge, Wrap::MirroredRepeat, 1)
     );
     let ModelMaterial::Gltf(def) = &m.materials[1] else {
         panic!("not glTF")
