@@ -71,6 +71,7 @@
 
 mod camera;
 mod clip;
+mod maps;
 mod raster;
 mod render;
 mod texture;
@@ -79,6 +80,7 @@ use glam::Vec3;
 use illum_lighting::{Incidence, Material};
 
 pub use camera::Camera;
+pub use maps::{MetalRough, metallic_roughness};
 pub use render::Renderer;
 pub use texture::{MAX_TEXTURE_SIZE, Texture, TextureError, WrapMode};
 
@@ -186,7 +188,25 @@ pub struct DrawMesh<'a> {
 /// triangles that intersect, or whose depth ranges overlap so that the centroid order is not
 /// the order at every sample, can be composited in the wrong order there.
 /// Whole polygons ([`Primitives::Polygons`]) are drawn opaque.
-#[derive(Clone, Copy, Debug)]
+///
+/// # Emission and metallic-roughness maps
+/// A material with an emissive colour `E` (and an emissive texture `T_e`, sRGB decoded to
+/// linear) has `E T_e(uv)` added as is to the colour of each of its samples, after lighting,
+/// in every shading mode: Phong adds it to the model's value at the sample, Gouraud to the
+/// interpolated vertex colours, flat to the polygon's colour, each with the texture read at
+/// the sample's own `uv` (whole polygons add `E` alone: they are untextured). Blended samples
+/// add it before compositing.
+///
+/// A material with a metallic-roughness map ([`MetalRough`]) is lit in Phong mode with the
+/// material [`metallic_roughness`] gives at each sample (the texture's blue and green
+/// multiplying the metallic and roughness factors, the base colour factor multiplied by the
+/// vertex colour and the diffuse texture); its entry in [`DrawMesh::materials`] is not used
+/// there. Gouraud and flat light the vertices and centroids with [`DrawMesh::materials`] as
+/// given (illum-scene passes the mapping at the texture's mean, see [`Texture::mean`]): the
+/// map is not sampled per vertex.
+///
+/// Materials with either map are shaded sample by sample (not eight at a time).
+#[derive(Clone, Copy, Debug, Default)]
 pub struct Surface<'a> {
     /// Texture coordinates, one per position (may be empty when no material has a texture).
     pub uvs: &'a [glam::Vec2],
@@ -201,6 +221,12 @@ pub struct Surface<'a> {
     /// Per vertex: an alpha that multiplies the opacity of blended materials (glTF
     /// `COLOR_0`'s alpha), interpolated as the vertex colours are; `None`: 1.
     pub vertex_alpha: Option<&'a [f32]>,
+    /// Per material: the emitted linear RGB `E` added to each sample (see above). Empty: none.
+    pub emissive: &'a [Vec3],
+    /// Per material: a texture (sRGB colour) multiplying `E`. Empty, or `None`: `E` alone.
+    pub emissive_textures: &'a [Option<&'a Texture>],
+    /// Per material: a metallic-roughness map for Phong samples (see above). Empty: none.
+    pub metal_rough: &'a [Option<MetalRough<'a>>],
 }
 
 /// What to scan-convert.

@@ -250,7 +250,9 @@ impl Renderer {
     /// `T`. Samples of a material with an alpha cutoff whose texture alpha is below it are
     /// discarded before the depth test. Whole polygons ([`Primitives::Polygons`]) are drawn
     /// untextured. Triangles of blended materials ([`crate::Surface::opacity`]) are composited
-    /// back to front over the opaque surfaces after them (see [`crate::Surface`]).
+    /// back to front over the opaque surfaces after them (see [`crate::Surface`]). Emission is
+    /// added after lighting in every mode, and metallic-roughness maps change the Phong
+    /// material per sample (see [`crate::Surface`]).
     pub fn render_textured(
         &mut self,
         camera: &Camera,
@@ -1226,7 +1228,7 @@ fn setup_polygons(
 }
 
 /// Each surface matches its mesh: one uv (if textured) and vertex alpha (if any) per position,
-/// one texture, cutoff and opacity (if any) per material.
+/// one texture, cutoff, and opacity, emission and maps (if any) per material.
 fn validate_surfaces(
     meshes: &[DrawMesh<'_>],
     surfaces: &[Option<crate::Surface<'_>>],
@@ -1249,12 +1251,27 @@ fn validate_surfaces(
     for (m, (mesh, s)) in meshes.iter().zip(surfaces).enumerate() {
         if let Some(s) = s {
             // Without textures the coordinates are never read: they may be left out.
-            if !s.uvs.is_empty() || s.textures.iter().any(Option::is_some) {
+            let maps = (0..mesh.materials.len()).any(|k| s.maps_need_uvs(k));
+            if !s.uvs.is_empty() || maps || s.textures.iter().any(Option::is_some) {
                 len(m, "uvs", mesh.positions.len(), s.uvs.len())?;
             }
             len(m, "textures", mesh.materials.len(), s.textures.len())?;
             if !s.opacity.is_empty() {
                 len(m, "opacity", mesh.materials.len(), s.opacity.len())?;
+            }
+            if !s.emissive.is_empty() {
+                len(m, "emissive", mesh.materials.len(), s.emissive.len())?;
+            }
+            if !s.emissive_textures.is_empty() {
+                len(
+                    m,
+                    "emissive_textures",
+                    mesh.materials.len(),
+                    s.emissive_textures.len(),
+                )?;
+            }
+            if !s.metal_rough.is_empty() {
+                len(m, "metal_rough", mesh.materials.len(), s.metal_rough.len())?;
             }
             if let Some(a) = s.vertex_alpha {
                 len(m, "vertex_alpha", mesh.positions.len(), a.len())?;
@@ -1428,17 +1445,27 @@ fn polygon_into_tile(
         .copied();
     let material = material_of(mesh, face);
     let shader = f.shader;
+    // Untextured: the emissive colour alone.
+    let emission = f
+        .surfaces
+        .get(rec.mesh as usize)
+        .copied()
+        .flatten()
+        .map_or(Vec3::ZERO, |s| {
+            s.emissive_of(mesh.face_materials[face] as usize)
+        });
     raster_polygon(s, tile, verts, count, |a| {
         let inv_q = 1.0 / a[0].y;
-        match mode {
-            ShadingMode::Flat => flat.unwrap_or(Vec3::ZERO),
-            ShadingMode::Gouraud => a[2].truncate() * inv_q,
-            ShadingMode::Phong => {
-                let p = Vec3::new(a[0].z, a[0].w, a[1].x) * inv_q;
-                let n = (Vec3::new(a[1].y, a[1].z, a[1].w) * inv_q).normalize_or_zero();
-                let col = a[2].truncate() * inv_q;
-                shader.shade(&tinted(material, col), p, n)
+        emission
+            + match mode {
+                ShadingMode::Flat => flat.unwrap_or(Vec3::ZERO),
+                ShadingMode::Gouraud => a[2].truncate() * inv_q,
+                ShadingMode::Phong => {
+                    let p = Vec3::new(a[0].z, a[0].w, a[1].x) * inv_q;
+                    let n = (Vec3::new(a[1].y, a[1].z, a[1].w) * inv_q).normalize_or_zero();
+                    let col = a[2].truncate() * inv_q;
+                    shader.shade(&tinted(material, col), p, n)
+                }
             }
-        }
     })
 }

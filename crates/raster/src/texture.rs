@@ -80,6 +80,10 @@ static SRGB_TO_LINEAR: LazyLock<[f32; 256]> = LazyLock::new(|| {
     })
 });
 
+/// A byte as a linear unorm value `b / 255`, the decoding of [`Texture::from_linear_data`].
+static UNORM_TO_LINEAR: LazyLock<[f32; 256]> =
+    LazyLock::new(|| std::array::from_fn(|v| v as f32 / 255.0));
+
 /// Linear to the nearest sRGB byte (the inverse of [`SRGB_TO_LINEAR`], clamped to `[0, 1]`).
 fn linear_to_srgb8(l: f32) -> u8 {
     let l = if l.is_finite() {
@@ -104,7 +108,8 @@ fn unorm8(a: f32) -> u8 {
     (a * 255.0).round() as u8
 }
 
-/// One level of the chain: sRGB RGB bytes and linear alpha, row 0 first.
+/// One level of the chain: RGB bytes (sRGB, or linear for data textures) and linear alpha,
+/// row 0 first.
 #[derive(Clone, Debug, PartialEq)]
 struct Level {
     width: u32,
@@ -128,11 +133,18 @@ struct Level {
 /// assert!((t.sample_level(Vec2::new(0.5, 0.5), 0).x - 0.5).abs() < 1e-6); // halfway, linear
 /// # Ok::<(), illum_raster::TextureError>(())
 /// ```
+///
+/// Colour textures ([`Texture::from_srgb8`], [`Texture::from_linear`]) keep their RGB as sRGB
+/// bytes; data textures ([`Texture::from_linear_data`], such as glTF's metallic-roughness maps,
+/// whose channels are not colours) keep it as linear bytes `b / 255`. Sampling returns linear
+/// values either way.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
     levels: Vec<Level>,
     wrap_s: WrapMode,
     wrap_t: WrapMode,
+    /// RGB bytes are linear (`b / 255`) rather than sRGB.
+    data: bool,
 }
 
 impl Texture {
@@ -153,6 +165,7 @@ impl Texture {
             },
             wrap_s,
             wrap_t,
+            false,
         ))
     }
 
@@ -184,14 +197,71 @@ impl Texture {
             },
             wrap_s,
             wrap_t,
+            false,
         ))
+    }
+
+    /// A data texture from linear RGBA values (clamped to `[0, 1]`), stored as 8-bit unorm
+    /// without the sRGB curve: for maps whose channels are numbers, not colours (glTF's
+    /// metallic-roughness texture), where sRGB bytes would be coarser at the top of the range.
+    ///
+    /// ```
+    /// use glam::{Vec2, Vec4};
+    /// use illum_raster::{Texture, WrapMode};
+    ///
+    /// let t = Texture::from_linear_data(1, 1, &[[0.0, 0.5, 1.0, 1.0]], WrapMode::Repeat, WrapMode::Repeat)?;
+    /// let v = t.sample_level(Vec2::splat(0.5), 0);
+    /// assert_eq!(v, Vec4::new(0.0, 128.0 / 255.0, 1.0, 1.0));
+    /// # Ok::<(), illum_raster::TextureError>(())
+    /// ```
+    pub fn from_linear_data(
+        width: u32,
+        height: u32,
+        texels: &[[f32; 4]],
+        wrap_s: WrapMode,
+        wrap_t: WrapMode,
+    ) -> Result<Self, TextureError> {
+        check(width, height, texels.len())?;
+        let texels = texels.iter().map(|t| t.map(unorm8)).collect();
+        Ok(Self::with_chain(
+            Level {
+                width,
+                height,
+                texels,
+            },
+            wrap_s,
+            wrap_t,
+            true,
+        ))
+    }
+
+    /// Whether this is a data texture (linear bytes, [`Texture::from_linear_data`]).
+    #[inline]
+    #[must_use]
+    pub fn is_data(&self) -> bool {
+        self.data
+    }
+
+    /// The byte-to-linear table of the RGB channels.
+    #[inline]
+    fn lut(&self) -> &'static [f32; 256] {
+        if self.data {
+            &UNORM_TO_LINEAR
+        } else {
+            &SRGB_TO_LINEAR
+        }
     }
 
     /// The chain down to 1 x 1: level `k + 1` is `max(1, floor(size_k / 2))` a side, each texel
     /// the mean of the (up to) 2 x 2 texels it covers in level `k` (box filter, on linear values).
     /// An odd side's last row or column is folded into its neighbour's texel (a 3-wide box there).
-    fn with_chain(base: Level, wrap_s: WrapMode, wrap_t: WrapMode) -> Self {
-        let lut = &*SRGB_TO_LINEAR;
+    fn with_chain(base: Level, wrap_s: WrapMode, wrap_t: WrapMode, data: bool) -> Self {
+        let lut: &[f32; 256] = if data {
+            &UNORM_TO_LINEAR
+        } else {
+            &SRGB_TO_LINEAR
+        };
+        let encode = if data { unorm8 } else { linear_to_srgb8 };
         let mut levels = vec![base];
         loop {
             let src = levels.last().expect("the chain has its base level");
@@ -222,12 +292,7 @@ impl Texture {
                         }
                     }
                     let m = sum / count;
-                    texels.push([
-                        linear_to_srgb8(m.x),
-                        linear_to_srgb8(m.y),
-                        linear_to_srgb8(m.z),
-                        unorm8(m.w),
-                    ]);
+                    texels.push([encode(m.x), encode(m.y), encode(m.z), unorm8(m.w)]);
                 }
             }
             levels.push(Level {
@@ -240,6 +305,7 @@ impl Texture {
             levels,
             wrap_s,
             wrap_t,
+            data,
         }
     }
 
@@ -258,6 +324,14 @@ impl Texture {
         (l.width, l.height)
     }
 
+    /// The texel of the last (1 x 1) level: the texture's mean, box-filtered level by level
+    /// (exact for power-of-two sides up to the 8-bit rounding of each level), linear RGBA.
+    #[inline]
+    #[must_use]
+    pub fn mean(&self) -> Vec4 {
+        self.texel(self.levels.len() - 1, 0, 0)
+    }
+
     /// The wrap modes along u and v.
     #[inline]
     #[must_use]
@@ -273,7 +347,7 @@ impl Texture {
         let i = self.wrap_s.apply(x, l.width);
         let j = self.wrap_t.apply(y, l.height);
         let t = l.texels[(j * l.width + i) as usize];
-        let lut = &*SRGB_TO_LINEAR;
+        let lut = self.lut();
         Vec4::new(
             lut[t[0] as usize],
             lut[t[1] as usize],
@@ -537,6 +611,29 @@ mod tests {
         assert_eq!(t.size(1), (2, 1));
         assert_eq!(t.texel(1, 0, 0).x, 0.0);
         assert_eq!(t.texel(1, 1, 0).x, lin(linear_to_srgb8(1.0 / 3.0)));
+    }
+
+    #[test]
+    fn data_textures_keep_linear_bytes_and_filter_them_linearly() {
+        let r = WrapMode::Repeat;
+        let texels = [[0.0, 0.2, 1.0, 1.0], [1.0, 0.6, 1.0, 0.0]];
+        let t = Texture::from_linear_data(2, 1, &texels, r, r).unwrap();
+        assert!(t.is_data());
+        // Bytes round(255 v), decoded as b / 255: 0.2 -> 51, 0.6 -> 153.
+        assert_eq!(t.texel(0, 0, 0), Vec4::new(0.0, 51.0 / 255.0, 1.0, 1.0));
+        assert_eq!(t.texel(0, 1, 0), Vec4::new(1.0, 153.0 / 255.0, 1.0, 0.0));
+        // The 1 x 1 level is the linear mean: (0 + 255) / 2 -> 128, (51 + 153) / 2 = 102.
+        assert_eq!(t.levels(), 2);
+        assert_eq!(
+            t.mean(),
+            Vec4::new(128.0 / 255.0, 102.0 / 255.0, 1.0, 128.0 / 255.0)
+        );
+        // The same values as a colour texture take the sRGB curve: the mean of 0 and 1 is
+        // linear 0.5 there too, but stored as the sRGB byte 188.
+        let c = Texture::from_linear(2, 1, &texels, r, r).unwrap();
+        assert!(!c.is_data());
+        assert_eq!(c.mean().x, lin(188));
+        assert_eq!(linear_to_srgb8(0.5), 188);
     }
 
     #[test]

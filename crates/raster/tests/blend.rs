@@ -82,7 +82,7 @@ fn blended<'a>(opacity: &'a [Option<f32>], textures: &'a [Option<&'a Texture>]) 
         textures,
         alpha_cutoff: &[0.0],
         opacity,
-        vertex_alpha: None,
+        ..Surface::default()
     }
 }
 

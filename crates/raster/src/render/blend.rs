@@ -141,6 +141,8 @@ struct TriShade<'t> {
     flat: Vec3,
     texture: Option<&'t Texture>,
     uv: UvSetup,
+    /// The surface and material index when the material has maps (emission, metallic-roughness).
+    maps: Option<(crate::Surface<'t>, usize)>,
 }
 
 impl<'t> TriShade<'t> {
@@ -178,8 +180,9 @@ impl<'t> TriShade<'t> {
                 .map_or(1.0, |a| a[v as usize])
         });
         let texture = surface.and_then(|s| s.textures[mat]);
-        let uv = match (texture, surface) {
-            (Some(_), Some(s)) => UvSetup::new(
+        let maps = surface.filter(|s| s.has_maps(mat)).map(|s| (s, mat));
+        let uv = match surface {
+            Some(s) if !s.uvs.is_empty() && (texture.is_some() || maps.is_some()) => UvSetup::new(
                 &f.vp,
                 p,
                 tri.map(|v| s.uvs[v as usize]),
@@ -235,6 +238,7 @@ impl<'t> TriShade<'t> {
             flat,
             texture,
             uv,
+            maps,
         }
     }
 
@@ -258,10 +262,19 @@ impl<'t> TriShade<'t> {
             ShadingMode::Flat => self.flat * t,
             ShadingMode::Gouraud => lerp3(&self.c) * t + lerp3(&self.spec),
             ShadingMode::Phong => {
-                let m = tinted(&self.material, lerp3(&self.c) * t);
+                let tint = lerp3(&self.c) * t;
+                let m = match self.maps.and_then(|(s, mat)| s.metal_rough_of(mat)) {
+                    Some(mr) => mr.at(tint, self.uv.at(a)),
+                    None => tinted(&self.material, tint),
+                };
                 f.shader
                     .shade(&m, lerp3(&self.p), lerp3(&self.n).normalize_or_zero())
             }
+        };
+        // The emission, added as is after lighting (see `crate::Surface`).
+        let c = match self.maps {
+            Some((s, mat)) => c + s.emission(mat, || self.uv.at(a)),
+            None => c,
         };
         let c = if c.is_finite() {
             c.clamp(Vec3::splat(-MAX_RADIANCE), Vec3::splat(MAX_RADIANCE))

@@ -22,6 +22,8 @@ use crate::raster::{EMPTY, FORWARD, Tile, TileScratch};
 use crate::{Primitives, ShadingMode};
 
 /// The source triangle of the last deferred sample, fetched once for the samples that follow.
+// Independent flags of one entry, each tested on its own in the hot loop.
+#[allow(clippy::struct_excessive_bools)]
 #[derive(Default)]
 pub(super) struct ShadeCache {
     id: u32,
@@ -35,8 +37,11 @@ pub(super) struct ShadeCache {
     /// Whether the mesh has vertex colours (without them the material is used as it is).
     tinted: bool,
     flat: Vec3,
-    /// Whether the triangle's material has a texture: `(mesh, material)` names it.
+    /// Whether the triangle's material has a texture or maps: `(mesh, material)` names it.
     textured: bool,
+    /// Whether the material has an emission or a metallic-roughness map (shaded per sample,
+    /// never batched).
+    mapped: bool,
     tex_key: (u32, u32),
     uv: UvSetup,
     /// Gouraud with a texture: the corners' specular parts (`c` holds ambient + diffuse).
@@ -120,9 +125,10 @@ impl ShadeCache {
         self.valid = true;
     }
 
-    /// Sets up the texture of triangle `t` of mesh `m`, when its material has one.
+    /// Sets up the texture and maps of triangle `t` of mesh `m`, when its material has them.
     fn load_texture(&mut self, f: &Frame<'_, '_>, m: usize, t: usize, tri: [u32; 3]) {
         self.textured = false;
+        self.mapped = false;
         let Some(Some(surface)) = f.surfaces.get(m) else {
             return;
         };
@@ -131,17 +137,23 @@ impl ShadeCache {
             return;
         };
         let mat = mesh.face_materials[source_face[t] as usize];
-        if surface.textures[mat as usize].is_none() {
+        self.mapped = surface.has_maps(mat as usize);
+        if surface.textures[mat as usize].is_none() && !self.mapped {
             return;
         }
-        self.uv = UvSetup::new(
-            &f.vp,
-            tri.map(|v| mesh.positions[v as usize]),
-            tri.map(|v| surface.uvs[v as usize]),
-            f.grid.ws as f32,
-            f.grid.hs as f32,
-            f.settings.interpolation == crate::Interpolation::Perspective,
-        );
+        // An emissive colour without textures needs no coordinates (they may be absent).
+        self.uv = if surface.uvs.is_empty() {
+            UvSetup::default()
+        } else {
+            UvSetup::new(
+                &f.vp,
+                tri.map(|v| mesh.positions[v as usize]),
+                tri.map(|v| surface.uvs[v as usize]),
+                f.grid.ws as f32,
+                f.grid.hs as f32,
+                f.settings.interpolation == crate::Interpolation::Perspective,
+            )
+        };
         self.textured = true;
         self.tex_key = (m as u32, mat);
     }
@@ -159,6 +171,24 @@ impl ShadeCache {
             }
             _ => Vec3::ONE,
         }
+    }
+
+    /// The maps' part of a sample of a mapped material: the emission `E T_e(uv)`, and in
+    /// Phong mode the material of the metallic-roughness map for base colour tint `tint`.
+    #[inline]
+    fn maps(&self, f: &Frame<'_, '_>, a: Vec4, tint: Vec3) -> (Vec3, Option<Material>) {
+        let Some(surface) = f.surfaces[self.tex_key.0 as usize].as_ref() else {
+            return (Vec3::ZERO, None);
+        };
+        let mat = self.tex_key.1 as usize;
+        let e = surface.emission(mat, || self.uv.at(a));
+        let m = match f.settings.shading {
+            ShadingMode::Phong => surface
+                .metal_rough_of(mat)
+                .map(|mr| mr.at(tint, self.uv.at(a))),
+            _ => None,
+        };
+        (e, m)
     }
 
     /// Makes this entry hold primitive `id`.
@@ -210,10 +240,14 @@ impl ShadeCache {
         match f.settings.shading {
             ShadingMode::Flat => {
                 self.weights(f, id, a);
-                if self.textured {
-                    self.flat * self.texel(f, a)
+                if !self.textured {
+                    return self.flat;
+                }
+                let c = self.flat * self.texel(f, a);
+                if self.mapped {
+                    c + self.maps(f, a, Vec3::ONE).0
                 } else {
-                    self.flat
+                    c
                 }
             }
             ShadingMode::Gouraud => {
@@ -223,17 +257,28 @@ impl ShadeCache {
                     return c;
                 }
                 let s = lerp3(&self.spec, b1, b2);
-                c * self.texel(f, a) + Vec3::from(s)
+                let c = c * self.texel(f, a) + Vec3::from(s);
+                if self.mapped {
+                    c + self.maps(f, a, Vec3::ONE).0
+                } else {
+                    c
+                }
             }
             ShadingMode::Phong => {
                 let (p, n, c) = self.phong_point(f, id, a);
-                let m = if self.tinted || self.textured {
-                    tinted(&self.material, c)
+                let (e, mapped) = if self.mapped {
+                    self.maps(f, a, c)
                 } else {
-                    self.material
+                    (Vec3::ZERO, None)
+                };
+                let m = match mapped {
+                    Some(m) => m,
+                    None if self.tinted || self.textured => tinted(&self.material, c),
+                    None => self.material,
                 };
                 f.shader
                     .shade(&m, p.into(), Vec3::from(n).normalize_or_zero())
+                    + e
             }
         }
     }
@@ -556,8 +601,8 @@ fn open_group(
 
 /// Gathers the group of four samples at `g0` whose visible samples show several triangles (or
 /// a textured one) of one material, lane by lane; lanes of empty samples repeat a visible
-/// one. Returns `false`, gathering nothing, when the group holds a forward-shaded sample or
-/// several materials: it is then shaded sample by sample.
+/// one. Returns `false`, gathering nothing, when the group holds a forward-shaded sample,
+/// several materials or a material with maps: it is then shaded sample by sample.
 #[inline]
 fn gather_lanes(
     f: &Frame<'_, '_>,
@@ -582,6 +627,9 @@ fn gather_lanes(
         }
         let cache = &mut caches[way(id)];
         cache.ensure(f, id);
+        if cache.mapped {
+            return false;
+        }
         lanes[i] = cache.point_at(f, za[i], b1[i], b2[i]);
         match key {
             None => {

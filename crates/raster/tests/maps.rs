@@ -1,0 +1,274 @@
+//! Emission and metallic-roughness maps: values by hand in every shading mode.
+
+use glam::{Vec2, Vec3};
+use illum_lighting::{Light, Lighting, Material};
+use illum_raster::{
+    Camera, DrawMesh, Framebuffer, MetalRough, Primitives, RasterError, Renderer, Settings,
+    ShadingMode, Surface, Texture, WrapMode, metallic_roughness,
+};
+
+const N: u32 = 64;
+
+/// The quad `[-1, 1]^2` at z = 0 facing +Z; seen from (0, 0, 1) with 90 degrees it fills the
+/// image, and pixel centre `(x, y)` shows the point `(X, Y, 0)` with X, Y its NDC.
+struct Quad {
+    positions: [Vec3; 4],
+    normals: [Vec3; 4],
+    uvs: [Vec2; 4],
+    material: [Material; 1],
+}
+
+impl Quad {
+    fn new(material: Material) -> Self {
+        Self {
+            positions: [
+                Vec3::new(-1.0, -1.0, 0.0),
+                Vec3::new(1.0, -1.0, 0.0),
+                Vec3::new(1.0, 1.0, 0.0),
+                Vec3::new(-1.0, 1.0, 0.0),
+            ],
+            normals: [Vec3::Z; 4],
+            // glTF's convention: v down the image.
+            uvs: [
+                Vec2::new(0.0, 1.0),
+                Vec2::new(1.0, 1.0),
+                Vec2::new(1.0, 0.0),
+                Vec2::new(0.0, 0.0),
+            ],
+            material: [material],
+        }
+    }
+
+    fn mesh(&self) -> DrawMesh<'_> {
+        DrawMesh {
+            positions: &self.positions,
+            normals: &self.normals,
+            colors: None,
+            primitives: Primitives::Triangles {
+                triangles: &[[0, 1, 2], [0, 2, 3]],
+                source_face: &[0, 0],
+            },
+            face_normals: &[Vec3::Z],
+            face_centroids: &[Vec3::ZERO],
+            face_materials: &[0],
+            materials: &self.material,
+        }
+    }
+}
+
+fn camera() -> Camera {
+    Camera {
+        eye: Vec3::Z,
+        target: Vec3::ZERO,
+        fov_y_deg: 90.0,
+        near: 0.1,
+        far: 10.0,
+        ..Camera::default()
+    }
+}
+
+fn render(
+    lighting: &Lighting,
+    quad: &Quad,
+    surface: Surface<'_>,
+    shading: ShadingMode,
+) -> Result<Framebuffer, RasterError> {
+    let settings = Settings {
+        width: N,
+        height: N,
+        shading,
+        ..Settings::default()
+    };
+    let mut r = Renderer::new();
+    r.render_textured(
+        &camera(),
+        lighting,
+        &[quad.mesh()],
+        &[Some(surface)],
+        &settings,
+        None,
+    )
+    .cloned()
+}
+
+fn rgb(p: [f32; 4]) -> Vec3 {
+    Vec3::new(p[0], p[1], p[2])
+}
+
+/// 2 x 1 sRGB texels, clamped: pixels within a quarter of the left or right edge read one
+/// texel exactly.
+fn halves(left: [u8; 4], right: [u8; 4]) -> Texture {
+    let c = WrapMode::ClampToEdge;
+    Texture::from_srgb8(2, 1, &[left, right], c, c).unwrap()
+}
+
+/// sRGB byte to linear (IEC 61966-2-1).
+fn lin(b: u8) -> f32 {
+    let c = f32::from(b) / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+#[test]
+fn emission_times_its_texture_is_added_in_every_mode() {
+    // Unlit: no ambient, no lights; a black material; E = (0.5, 1, 2).
+    let dark = Lighting {
+        ambient: Vec3::ZERO,
+        lights: Vec::new(),
+        ..Lighting::default()
+    };
+    let quad = Quad::new(Material::grey(0.0, 0.0, 0.0, 1.0));
+    let tex = halves([255, 64, 0, 255], [0, 128, 255, 255]);
+    let e = [Vec3::new(0.5, 1.0, 2.0)];
+    let et = [Some(&tex)];
+    let surface = Surface {
+        uvs: &quad.uvs,
+        textures: &[None],
+        alpha_cutoff: &[0.0],
+        emissive: &e,
+        emissive_textures: &et,
+        ..Surface::default()
+    };
+    let left = Vec3::new(lin(255), lin(64), 0.0) * e[0];
+    let right = Vec3::new(0.0, lin(128), lin(255)) * e[0];
+    for mode in [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong] {
+        let f = render(&dark, &quad, surface, mode).unwrap();
+        for y in [4, 32, 60] {
+            let (l, r) = (rgb(f.pixel(6, y)), rgb(f.pixel(58, y)));
+            assert!(l.abs_diff_eq(left, 1e-5), "{mode:?} left {l} want {left}");
+            assert!(
+                r.abs_diff_eq(right, 1e-5),
+                "{mode:?} right {r} want {right}"
+            );
+        }
+    }
+    // Without its texture the emission is E alone; with light it adds to the model's value.
+    let lit = Lighting {
+        ambient: Vec3::splat(0.5),
+        lights: Vec::new(),
+        ..Lighting::default()
+    };
+    let grey = Quad::new(Material::grey(0.4, 0.0, 0.0, 1.0));
+    let plain = Surface {
+        emissive_textures: &[],
+        uvs: &[],
+        ..surface
+    };
+    for mode in [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong] {
+        let f = render(&lit, &grey, plain, mode).unwrap();
+        let want = Vec3::splat(0.2) + e[0];
+        let got = rgb(f.pixel(20, 40));
+        assert!(got.abs_diff_eq(want, 1e-5), "{mode:?} {got} want {want}");
+    }
+}
+
+#[test]
+fn metallic_roughness_map_makes_one_half_metal_and_the_other_dielectric() {
+    // One white light down the view axis and Ia = 0.25.
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.25),
+        lights: vec![Light::directional(Vec3::NEG_Z, Vec3::ONE)],
+        ..Lighting::default()
+    };
+    let c = WrapMode::ClampToEdge;
+    // Left: metallic 0 and roughness 0.8; right: metallic 1 and roughness 0.4 (B and G).
+    let map = Texture::from_linear_data(2, 1, &[[0.0, 0.8, 0.0, 1.0], [0.0, 0.4, 1.0, 1.0]], c, c)
+        .unwrap();
+    let base = Vec3::new(0.9, 0.5, 0.2);
+    let mr = [Some(MetalRough {
+        texture: &map,
+        base_color: base,
+        metallic: 1.0,
+        roughness: 1.0,
+    })];
+    // The mesh's own material: what Gouraud and flat use (here a plain grey).
+    let own = Material::grey(0.3, 0.3, 0.0, 1.0);
+    let quad = Quad::new(own);
+    let surface = Surface {
+        uvs: &quad.uvs,
+        textures: &[None],
+        alpha_cutoff: &[0.0],
+        metal_rough: &mr,
+        ..Surface::default()
+    };
+    let f = render(&lighting, &quad, surface, ShadingMode::Phong).unwrap();
+    // By hand from the mapping: bytes round(255 v) / 255.
+    let g = |v: f32| (v * 255.0).round() / 255.0;
+    let dielectric = metallic_roughness(base, 0.0, g(0.8));
+    let metal = metallic_roughness(base, 1.0, g(0.4));
+    assert_eq!(dielectric.kd, base);
+    assert_eq!(dielectric.ks, Vec3::splat(0.04));
+    assert_eq!(metal.kd, Vec3::ZERO);
+    assert_eq!(metal.ks, base);
+    let eye = Vec3::Z;
+    for (x, y) in [(6, 10), (57, 10), (3, 50), (60, 33)] {
+        // The point the pixel centre shows on the quad.
+        let p = Vec3::new(
+            (x as f32 + 0.5) / N as f32 * 2.0 - 1.0,
+            1.0 - (y as f32 + 0.5) / N as f32 * 2.0,
+            0.0,
+        );
+        let m = if x < 32 { dielectric } else { metal };
+        let want = lighting.shade(&m, p, Vec3::Z, eye);
+        let got = rgb(f.pixel(x, y));
+        assert!(got.abs_diff_eq(want, 1e-4), "({x}, {y}) {got} want {want}");
+    }
+    // Off the highlight the metal is black (no ambient or diffuse part), the dielectric not.
+    assert!(rgb(f.pixel(60, 60)).max_element() < 1e-3);
+    assert!(rgb(f.pixel(3, 60)).min_element() > 0.2 * 0.25);
+    // Gouraud and flat light with the mesh's material: Ia Ka + Kd (N.L = 1) + Ks spec.
+    for mode in [ShadingMode::Flat, ShadingMode::Gouraud] {
+        let f = render(&lighting, &quad, surface, mode).unwrap();
+        for (x, y) in [(6, 10), (57, 10)] {
+            let got = rgb(f.pixel(x, y));
+            let want = Vec3::splat(0.25 * 0.3 + 0.3);
+            assert!(got.abs_diff_eq(want, 1e-5), "{mode:?} {got}");
+        }
+    }
+}
+
+#[test]
+fn maps_are_checked_against_the_mesh() {
+    let lighting = Lighting::default();
+    let quad = Quad::new(Material::default());
+    let tex = halves([0; 4], [255; 4]);
+    let too_many = [Vec3::ONE, Vec3::ONE];
+    let surface = Surface {
+        uvs: &quad.uvs,
+        textures: &[None],
+        alpha_cutoff: &[0.0],
+        emissive: &too_many,
+        ..Surface::default()
+    };
+    let err = render(&lighting, &quad, surface, ShadingMode::Phong).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            RasterError::Length {
+                what: "emissive",
+                expected: 1,
+                found: 2,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    // An emissive texture needs texture coordinates.
+    let et = [Some(&tex)];
+    let surface = Surface {
+        uvs: &[],
+        textures: &[None],
+        alpha_cutoff: &[0.0],
+        emissive: &[Vec3::ONE],
+        emissive_textures: &et,
+        ..Surface::default()
+    };
+    let err = render(&lighting, &quad, surface, ShadingMode::Phong).unwrap_err();
+    assert!(
+        matches!(err, RasterError::Length { what: "uvs", .. }),
+        "{err}"
+    );
+}
