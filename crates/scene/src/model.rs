@@ -75,27 +75,24 @@ pub(crate) fn mtl_material(m: &MtlMaterial) -> Material {
     ))
 }
 
-/// The smallest and largest GGX alpha used for the exponent: alpha = 0.02 gives n = 4998, and
-/// alpha = 1 would give n = 0, a constant `spec = 1`, so n is also kept at 1 or more.
-const ALPHA_RANGE: (f32, f32) = (0.02, 1.0);
-
-/// A glTF metallic-roughness material as Phong coefficients.
+/// A glTF metallic-roughness material as Phong coefficients:
+/// [`illum_raster::metallic_roughness`]`(C, m, r)` (`Kd = (1 - m) C`, `Ka = Kd`,
+/// `Ks = 0.04 (1 - m) + m C`, `n = max(2 / alpha^2 - 2, 1)`, `alpha = clamp(r^2, 0.02, 1)`),
+/// with `C` the base colour's RGB (vertex colours and the base colour texture multiply Ka and
+/// Kd in the rasterizer).
 ///
-/// `Kd = (1 - m) C`, `Ka = Kd`, `Ks = 0.04 (1 - m) + m C`, `n = max(2 / alpha^2 - 2, 1)` with
-/// `alpha = clamp(r^2, 0.02, 1)`, where `C` is the base colour (its RGB; vertex colours multiply
-/// Ka and Kd in the rasterizer), `m` metallic and `r` roughness. Dielectrics reflect 4% at normal
-/// incidence (F0 of an index of 1.5) and metals tint their reflection with the base colour and
-/// have no diffuse term; `2 / alpha^2 - 2` is the Phong exponent whose lobe matches a
-/// Beckmann/GGX lobe of width alpha (Walter et al. 2007).
-///
-/// `m` is [`assumed_metallic`]: the factor, except where it stands for a texture that is not
-/// read.
-pub(crate) fn gltf_material(m: &GltfMaterial) -> Material {
+/// With the mean `t` of its metallic-roughness texture (`mr_mean`, linear), `m` and `r` are the
+/// factors times its blue and green: the material that Gouraud and flat shading light (Phong
+/// reads the texture per sample); `Kd` and `Ks` are linear in `m`, so they are the texture's
+/// mean coefficients. Without it, `m` is [`assumed_metallic`]: the factor, except where it
+/// stands for a texture that is not read.
+pub(crate) fn gltf_material(m: &GltfMaterial, mr_mean: Option<glam::Vec4>) -> Material {
     let c = Vec3::new(m.base_color[0], m.base_color[1], m.base_color[2]);
-    let metallic = assumed_metallic(m);
-    let kd = c * (1.0 - metallic);
-    let ks = Vec3::splat(0.04 * (1.0 - metallic)) + c * metallic;
-    sanitize(Material::new(kd, kd, ks, phong_exponent(m.roughness)))
+    let (metallic, roughness) = match mr_mean {
+        Some(t) => (m.metallic * t.z, m.roughness * t.y),
+        None => (assumed_metallic(m), m.roughness),
+    };
+    sanitize(illum_raster::metallic_roughness(c, metallic, roughness))
 }
 
 /// `m` with the emission `E` added as is: `I = E + Ka Ia + ...` is `Ka' Ia` with
@@ -114,9 +111,10 @@ pub(crate) fn with_emission(m: Material, e: [f32; 3], ia: Vec3) -> Material {
     }
 }
 
-/// The metallic value used: `metallicFactor` clamped to [0, 1], but 0 where a factor of exactly
-/// 1 does not describe the surface: with a base colour texture (exporters write factor 1 next to
-/// a `metallicRoughnessTexture`, which is not read and whose values are mostly dielectric), and
+/// The metallic value used without a metallic-roughness texture: `metallicFactor` clamped to
+/// [0, 1], but 0 where a factor of exactly 1 does not describe the surface: with a base colour
+/// texture (exporters write factor 1 next to a `metallicRoughnessTexture`, which here could not
+/// be used, and whose values are mostly dielectric), and
 /// for the glTF default material (no material at all, a white metal). Without an environment a
 /// metal has no ambient or diffuse term, so either would render black apart from highlights.
 pub(crate) fn assumed_metallic(m: &GltfMaterial) -> f32 {
@@ -130,17 +128,6 @@ pub(crate) fn assumed_metallic(m: &GltfMaterial) -> f32 {
     } else {
         factor
     }
-}
-
-/// `n = max(2 / alpha^2 - 2, 1)`, `alpha = clamp(roughness^2, 0.02, 1)`.
-pub(crate) fn phong_exponent(roughness: f32) -> f32 {
-    let r = if roughness.is_finite() {
-        roughness
-    } else {
-        1.0
-    };
-    let alpha = (r * r).clamp(ALPHA_RANGE.0, ALPHA_RANGE.1);
-    (2.0 / (alpha * alpha) - 2.0).max(1.0)
 }
 
 /// Files may hold negative or NaN values; the model needs finite non-negative ones.

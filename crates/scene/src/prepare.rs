@@ -12,7 +12,8 @@ use illum_lighting::Incidence;
 use illum_lighting::{Light, Lighting, Material};
 use illum_mesh::{Aabb, LoadOptions, Mesh, Model, ModelMaterial, shapes};
 use illum_raster::{
-    Camera, DrawMesh, Framebuffer, Primitives, Renderer, Settings, Surface, Texture, Visibility,
+    Camera, DrawMesh, Framebuffer, MetalRough, Primitives, Renderer, Settings, Surface, Texture,
+    Visibility,
 };
 use illum_trace::{Normalization, PathCamera, PathScene, PathSettings, ShadowTester, TriangleBvh};
 
@@ -46,6 +47,13 @@ struct Object {
     uvs: Option<Vec<Vec2>>,
     /// Diffuse texture per material.
     textures: Vec<Option<Arc<Texture>>>,
+    /// Emitted colour `E` per material (empty: none).
+    emissive: Vec<Vec3>,
+    /// Emissive texture per material (empty: none).
+    emissive_textures: Vec<Option<Arc<Texture>>>,
+    /// Metallic-roughness texture and the base colour, metallic and roughness factors per
+    /// material (empty: none).
+    metal_rough: Vec<Option<(Arc<Texture>, Vec3, f32, f32)>>,
     /// Alpha-mask threshold on the texture's alpha per material (0: opaque).
     alpha_cutoff: Vec<f32>,
     /// Per material: the opacity of a blended material, `None` for opaque ones.
@@ -268,24 +276,16 @@ fn builtin_mesh(b: Builtin, segments: u32) -> Result<Mesh, illum_mesh::MeshError
     }
 }
 
-/// The lecture's coefficients of a file's material, with the emission folded into `Ka` (see
-/// [`with_emission`]) for materials without a base colour texture: the loader does not give the
-/// emissive texture, and real files pair an emissive factor of 1 with one (the factor alone
-/// would paint the whole surface white).
-fn model_material(m: &ModelMaterial, ia: Vec3) -> (String, Material) {
+/// The lecture's coefficients of a file's material (the emission is not among them: the
+/// rasterizer adds it per sample, see [`Surface::emissive`]); `mr_mean` is the mean of its
+/// metallic-roughness texture when it has one that is used.
+fn model_material(m: &ModelMaterial, mr_mean: Option<glam::Vec4>) -> (String, Material) {
     match m {
         ModelMaterial::Mtl(m) => (m.name.clone(), mtl_material(m)),
-        ModelMaterial::Gltf(g) => {
-            let mat = gltf_material(g);
-            (
-                g.name.clone().unwrap_or_else(|| "unnamed".to_owned()),
-                if g.base_color_texture.is_none() {
-                    with_emission(mat, g.emissive, ia)
-                } else {
-                    mat
-                },
-            )
-        }
+        ModelMaterial::Gltf(g) => (
+            g.name.clone().unwrap_or_else(|| "unnamed".to_owned()),
+            gltf_material(g, mr_mean),
+        ),
     }
 }
 
@@ -316,20 +316,11 @@ fn prepare_object(
         prefix: object_prefix(scene, index, spec),
         source,
     };
-    let (mut mesh, file_materials, model) = match &spec.mesh {
-        MeshSource::Builtin(b) => (
-            builtin_mesh(*b, spec.segments).map_err(mesh_err)?,
-            Vec::new(),
-            None,
-        ),
+    let (mut mesh, model) = match &spec.mesh {
+        MeshSource::Builtin(b) => (builtin_mesh(*b, spec.segments).map_err(mesh_err)?, None),
         MeshSource::File(path) => {
             let model = load_model(cache, path).map_err(mesh_err)?;
-            let materials: Vec<(String, Material)> = model
-                .materials
-                .iter()
-                .map(|m| model_material(m, scene.ambient))
-                .collect();
-            (model.mesh.clone(), materials, Some(model.clone()))
+            (model.mesh.clone(), Some(model.clone()))
         }
     };
     // The file's textures, alpha modes and sides; an object's `material` replaces them all.
@@ -346,6 +337,22 @@ fn prepare_object(
         }
         _ => Extras::default(),
     };
+    let file_materials: Vec<(String, Material)> = model.as_ref().map_or_else(Vec::new, |model| {
+        model
+            .materials
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let mean = extras
+                    .metal_rough
+                    .get(k)
+                    .cloned()
+                    .flatten()
+                    .map(|t| t.mean());
+                model_material(m, mean)
+            })
+            .collect()
+    });
     // OBJ's v runs up the image, glTF's (the rasterizer's) down.
     let is_obj = matches!(&spec.mesh, MeshSource::File(p)
         if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")));
@@ -482,15 +489,47 @@ fn prepare_object(
     };
     let mut material_textures = extras.textures;
     material_textures.resize(nm, None);
+    let (mut emissive, mut emissive_textures, mut metal_rough) =
+        (Vec::new(), Vec::new(), Vec::new());
     if spec.material.is_some() {
         material_textures = vec![None; nm];
+    } else if let Some(model) = &model {
+        emissive = model.materials.iter().map(material_emission).collect();
+        emissive.resize(nm, Vec3::ZERO);
+        if emissive.iter().all(|e| *e == Vec3::ZERO) {
+            emissive.clear();
+        }
+        emissive_textures = extras.emissive_textures;
+        emissive_textures.resize(nm, None);
+        metal_rough = model
+            .materials
+            .iter()
+            .zip(extras.metal_rough)
+            .map(|(m, t)| match (m, t) {
+                (ModelMaterial::Gltf(g), Some(t)) => Some((
+                    t,
+                    Vec3::new(g.base_color[0], g.base_color[1], g.base_color[2]),
+                    g.metallic,
+                    g.roughness,
+                )),
+                _ => None,
+            })
+            .collect();
+        metal_rough.resize(nm, None);
     }
-    let textured = material_textures.iter().any(Option::is_some);
+    let textured = material_textures
+        .iter()
+        .chain(&emissive_textures)
+        .any(Option::is_some)
+        || metal_rough.iter().any(Option::is_some);
     let object = Object {
         triangle_count,
         polygon_count,
         uvs: if textured { mesh.uvs.take() } else { None },
         textures: material_textures,
+        emissive,
+        emissive_textures,
+        metal_rough,
         alpha_cutoff: if spec.material.is_some() {
             vec![0.0; nm]
         } else {
@@ -513,6 +552,18 @@ fn prepare_object(
         materials,
     };
     Ok((object, model))
+}
+
+/// The emitted colour of a file's material: glTF's `emissiveFactor` (times its strength),
+/// negative or non-finite channels 0; MTL's `Ke` is not used.
+fn material_emission(m: &ModelMaterial) -> Vec3 {
+    match m {
+        ModelMaterial::Gltf(g) => {
+            let e = Vec3::from_array(g.emissive);
+            Vec3::select(e.is_finite_mask(), e.max(Vec3::ZERO), Vec3::ZERO)
+        }
+        ModelMaterial::Mtl(_) => Vec3::ZERO,
+    }
 }
 
 /// Appends the back side of every face whose material is double-sided: the same corners in
@@ -647,7 +698,19 @@ fn build_tracer(
     let mut materials = Vec::new();
     for o in objects {
         let base = materials.len() as u32;
-        materials.extend_from_slice(&o.materials);
+        // The path tracer has no emissive textures: an emissive colour without one travels
+        // through Ka (see `with_emission`), one with a texture is left out.
+        materials.extend(
+            o.materials
+                .iter()
+                .enumerate()
+                .map(|(k, m)| match o.emissive.get(k) {
+                    Some(e) if o.emissive_textures.get(k).is_none_or(Option::is_none) => {
+                        with_emission(*m, e.to_array(), lighting.ambient)
+                    }
+                    _ => *m,
+                }),
+        );
         let first = normals.len();
         normals.extend_from_slice(&o.normals);
         // A vertex whose normal is zero (degenerate corners) takes the face normal of a triangle
@@ -920,18 +983,44 @@ impl Prepared {
             .iter()
             .map(|o| o.textures.iter().map(|t| t.as_deref()).collect())
             .collect();
+        let emissive_textures: Vec<Vec<Option<&Texture>>> = self
+            .objects
+            .iter()
+            .map(|o| o.emissive_textures.iter().map(|t| t.as_deref()).collect())
+            .collect();
+        let metal_rough: Vec<Vec<Option<MetalRough<'_>>>> = self
+            .objects
+            .iter()
+            .map(|o| {
+                o.metal_rough
+                    .iter()
+                    .map(|m| {
+                        m.as_ref().map(|(t, c, metallic, roughness)| MetalRough {
+                            texture: t,
+                            base_color: *c,
+                            metallic: *metallic,
+                            roughness: *roughness,
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
         let surfaces: Vec<Option<Surface<'_>>> = self
             .objects
             .iter()
             .zip(&textures)
-            .map(|(o, t)| {
+            .zip(emissive_textures.iter().zip(&metal_rough))
+            .map(|((o, t), (et, mr))| {
                 let blended = o.opacity.iter().any(Option::is_some);
-                (o.uvs.is_some() || blended).then(|| Surface {
+                (o.uvs.is_some() || blended || !o.emissive.is_empty()).then(|| Surface {
                     uvs: o.uvs.as_deref().unwrap_or(&[]),
                     textures: t,
                     alpha_cutoff: &o.alpha_cutoff,
                     opacity: &o.opacity,
                     vertex_alpha: o.vertex_alpha.as_deref(),
+                    emissive: &o.emissive,
+                    emissive_textures: et,
+                    metal_rough: mr,
                 })
             })
             .collect();

@@ -1,5 +1,6 @@
-//! What a file's materials add to the lecture's coefficients: the diffuse texture, the alpha
-//! mode (cutoff or blend opacity) and double-sidedness, and the decoding of the texture images (once per image).
+//! What a file's materials add to the lecture's coefficients: the diffuse, emissive and
+//! metallic-roughness textures, the emission, the alpha mode (cutoff or blend opacity) and
+//! double-sidedness, and the decoding of the texture images (once per image).
 
 use std::collections::HashMap;
 use std::hash::{DefaultHasher, Hash, Hasher};
@@ -15,6 +16,10 @@ use rayon::prelude::*;
 pub(crate) struct Extras {
     /// The diffuse texture of each material, if any.
     pub textures: Vec<Option<Arc<Texture>>>,
+    /// The emissive texture (sRGB colour) of each material, if any.
+    pub emissive_textures: Vec<Option<Arc<Texture>>>,
+    /// The metallic-roughness texture (linear data) of each material, if any.
+    pub metal_rough: Vec<Option<Arc<Texture>>>,
     /// Texture alpha below which a sample is discarded (`cutoff / base alpha`), per material;
     /// 0 for opaque materials (nothing is discarded).
     pub alpha_cutoff: Vec<f32>,
@@ -54,21 +59,54 @@ fn wrap(w: Wrap) -> WrapMode {
     }
 }
 
-/// Decoded textures shared by every object of a scene, keyed by image and wrap modes.
+/// A texture as the cache knows it: image, wrap modes, and whether it holds data (linear
+/// channels) rather than colours (sRGB).
+type CacheKey = (Key, WrapMode, WrapMode, bool);
+
+/// Decoded textures shared by every object of a scene, keyed by image, wrap modes and kind.
 #[derive(Default)]
 pub(crate) struct TextureCache {
-    map: HashMap<(Key, WrapMode, WrapMode), Arc<Texture>>,
+    map: HashMap<CacheKey, Arc<Texture>>,
 }
 
-/// Decodes one image (PNG or JPEG, sRGB to linear) into a texture with its mip chain.
-fn decode(src: &ImageSource, s: WrapMode, t: WrapMode) -> Result<Texture, String> {
-    let image = match src {
+/// Decodes one image (PNG or JPEG) into a texture with its mip chain: a colour texture (sRGB
+/// decoded to linear), or with `data` a data texture whose channels are numbers (the decoder's
+/// sRGB decoding undone, `V = srgb_encode(srgb_decode(b / 255)) = b / 255`).
+fn decode(src: &ImageSource, s: WrapMode, t: WrapMode, data: bool) -> Result<Texture, String> {
+    let mut image = match src {
         ImageSource::Path(p) => illum_image::read_ldr(p),
         ImageSource::Bytes { data, .. } => illum_image::decode_ldr(data),
     }
     .map_err(|e| e.to_string())?;
-    Texture::from_linear(image.width(), image.height(), image.pixels(), s, t)
-        .map_err(|e| e.to_string())
+    if data {
+        for p in image.pixels_mut() {
+            for c in &mut p[..3] {
+                *c = illum_image::srgb_encode(*c);
+            }
+        }
+        Texture::from_linear_data(image.width(), image.height(), image.pixels(), s, t)
+    } else {
+        Texture::from_linear(image.width(), image.height(), image.pixels(), s, t)
+    }
+    .map_err(|e| e.to_string())
+}
+
+/// Which of a material's textures.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Slot {
+    Base,
+    Emissive,
+    MetalRough,
+}
+
+impl Slot {
+    fn name(self) -> &'static str {
+        match self {
+            Slot::Base => "base colour",
+            Slot::Emissive => "emissive",
+            Slot::MetalRough => "metallic-roughness",
+        }
+    }
 }
 
 fn describe(src: &ImageSource) -> String {
@@ -92,70 +130,106 @@ impl TextureCache {
         has_uvs: bool,
         notes: &mut Vec<String>,
     ) -> Extras {
-        let refs: Vec<Option<(ImageSource, WrapMode, WrapMode)>> = materials
+        let name = |m: &ModelMaterial| match m {
+            ModelMaterial::Gltf(g) => g.name.clone().unwrap_or_else(|| "unnamed".to_owned()),
+            ModelMaterial::Mtl(m) => m.name.clone(),
+        };
+        let slots = [Slot::Base, Slot::Emissive, Slot::MetalRough];
+        // Where each image's pixels are (the first reference met), for decoding.
+        let mut sources: HashMap<Key, ImageSource> = HashMap::new();
+        // Per slot, per material: the texture to use, if it can be used.
+        let refs: Vec<Vec<Option<CacheKey>>> = slots
             .iter()
-            .map(|m| {
-                let (r, name): (Option<TextureRef>, String) = match m {
-                    ModelMaterial::Gltf(g) => (
-                        g.base_color_texture.clone(),
-                        g.name.clone().unwrap_or_else(|| "unnamed".to_owned()),
-                    ),
-                    ModelMaterial::Mtl(m) => (
-                        m.map_kd.as_ref().map(|p| TextureRef {
-                            image: ImageSource::Path(p.clone()),
-                            tex_coord: 0,
-                            wrap_s: Wrap::Repeat,
-                            wrap_t: Wrap::Repeat,
-                        }),
-                        m.name.clone(),
-                    ),
-                };
-                let r = r?;
-                if r.tex_coord != 0 {
-                    notes.push(format!(
-                        "material {name}: base colour texture uses TEXCOORD_{}, only set 0 is loaded; drawn untextured",
-                        r.tex_coord
-                    ));
-                    return None;
-                }
-                if !has_uvs {
-                    notes.push(format!(
-                        "material {name}: textured, but the mesh has no texture coordinates; drawn untextured"
-                    ));
-                    return None;
-                }
-                Some((r.image, wrap(r.wrap_s), wrap(r.wrap_t)))
+            .map(|&slot| {
+                materials
+                    .iter()
+                    .map(|m| {
+                        let r = match (m, slot) {
+                            (ModelMaterial::Gltf(g), Slot::Base) => g.base_color_texture.clone(),
+                            (ModelMaterial::Gltf(g), Slot::Emissive) => g.emissive_texture.clone(),
+                            (ModelMaterial::Gltf(g), Slot::MetalRough) => {
+                                g.metallic_roughness_texture.clone()
+                            }
+                            (ModelMaterial::Mtl(m), Slot::Base) => {
+                                m.map_kd.as_ref().map(|p| TextureRef {
+                                    image: ImageSource::Path(p.clone()),
+                                    tex_coord: 0,
+                                    wrap_s: Wrap::Repeat,
+                                    wrap_t: Wrap::Repeat,
+                                })
+                            }
+                            (ModelMaterial::Mtl(_), _) => None,
+                        }?;
+                        let what = slot.name();
+                        if r.tex_coord != 0 {
+                            notes.push(format!(
+                                "material {}: {what} texture uses TEXCOORD_{}, only set 0 is loaded; not used",
+                                name(m),
+                                r.tex_coord
+                            ));
+                            return None;
+                        }
+                        if !has_uvs {
+                            notes.push(format!(
+                                "material {}: {what} texture, but the mesh has no texture coordinates; not used",
+                                name(m)
+                            ));
+                            return None;
+                        }
+                        Some((
+                            key(&r.image),
+                            wrap(r.wrap_s),
+                            wrap(r.wrap_t),
+                            slot == Slot::MetalRough,
+                        ))
+                        .map(|k| (k, r.image))
+                    })
+                    .map(|o| {
+                        o.map(|(k, image)| {
+                            sources.entry(k.0.clone()).or_insert(image);
+                            k
+                        })
+                    })
+                    .collect()
             })
             .collect();
-        // Decode the images not yet cached, in parallel, each once.
-        let mut todo: Vec<((Key, WrapMode, WrapMode), &ImageSource)> = Vec::new();
-        for (src, s, t) in refs.iter().flatten() {
-            let k = (key(src), *s, *t);
-            if !self.map.contains_key(&k) && !todo.iter().any(|(q, _)| *q == k) {
-                todo.push((k, src));
+        // Decode the textures not yet cached, in parallel, each once.
+        let mut todo: Vec<CacheKey> = Vec::new();
+        for k in refs.iter().flatten().flatten() {
+            if !self.map.contains_key(k) && !todo.contains(k) {
+                todo.push(k.clone());
             }
         }
         let decoded: Vec<_> = todo
             .par_iter()
-            .map(|(k, src)| (k.clone(), *src, decode(src, k.1, k.2)))
+            .map(|k| {
+                let src = &sources[&k.0];
+                (k.clone(), decode(src, k.1, k.2, k.3))
+            })
             .collect();
-        for (k, src, r) in decoded {
+        for (k, r) in decoded {
             match r {
                 Ok(t) => {
                     self.map.insert(k, Arc::new(t));
                 }
-                Err(e) => notes.push(format!("texture {}: {e}; drawn untextured", describe(src))),
+                Err(e) => notes.push(format!(
+                    "texture {}: {e}; not used",
+                    describe(&sources[&k.0])
+                )),
             }
         }
-        let textures = refs
-            .iter()
-            .map(|r| {
-                r.as_ref()
-                    .and_then(|(src, s, t)| self.map.get(&(key(src), *s, *t)).cloned())
-            })
-            .collect::<Vec<_>>();
+        let mut lookup = refs.iter().map(|r| {
+            r.iter()
+                .map(|k| k.as_ref().and_then(|k| self.map.get(k).cloned()))
+                .collect::<Vec<_>>()
+        });
+        let textures = lookup.next().unwrap_or_default();
+        let emissive_textures = lookup.next().unwrap_or_default();
+        let metal_rough = lookup.next().unwrap_or_default();
         let mut extras = Extras {
             textures,
+            emissive_textures,
+            metal_rough,
             ..Extras::default()
         };
         for (m, tex) in materials.iter().zip(&extras.textures) {
