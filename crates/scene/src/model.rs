@@ -98,7 +98,7 @@ pub(crate) fn gltf_material(m: &GltfMaterial, mr_mean: Option<glam::Vec4>) -> Ma
 /// `m` with the emission `E` added as is: `I = E + Ka Ia + ...` is `Ka' Ia` with
 /// `Ka' = Ka + E / Ia` per channel (the model has no emission term, and the ambient term is the
 /// one that does not depend on the lights or the normal). A channel where `Ia = 0` cannot carry
-/// it and keeps `Ka`. Vertex colours and textures, which multiply `Ka`, also tint the emission.
+/// it and keeps `Ka`. Used by the path tracer only (the rasterizer adds the emission per sample).
 pub(crate) fn with_emission(m: Material, e: [f32; 3], ia: Vec3) -> Material {
     let e = Vec3::from_array(e);
     if !e.is_finite() || e.cmple(Vec3::ZERO).all() {

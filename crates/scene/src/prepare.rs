@@ -28,6 +28,9 @@ use crate::spec::{
 use crate::surface::{Extras, TextureCache};
 use crate::{Scene, SceneError};
 
+/// A metallic-roughness texture with the base colour (RGB), metallic and roughness factors.
+type MetalRoughMap = (Arc<Texture>, Vec3, f32, f32);
+
 /// One object ready to draw: world-space arrays in the layout the rasterizer reads.
 struct Object {
     positions: Vec<Vec3>,
@@ -53,7 +56,7 @@ struct Object {
     emissive_textures: Vec<Option<Arc<Texture>>>,
     /// Metallic-roughness texture and the base colour, metallic and roughness factors per
     /// material (empty: none).
-    metal_rough: Vec<Option<(Arc<Texture>, Vec3, f32, f32)>>,
+    metal_rough: Vec<Option<MetalRoughMap>>,
     /// Alpha-mask threshold on the texture's alpha per material (0: opaque).
     alpha_cutoff: Vec<f32>,
     /// Per material: the opacity of a blended material, `None` for opaque ones.

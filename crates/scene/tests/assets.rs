@@ -69,6 +69,11 @@ fn quad() -> Geometry {
 /// A glTF file with one mesh, the buffer embedded as a data URI, and `material` (JSON) using
 /// `image_uri` as its base colour texture when it contains `"baseColorTexture"`.
 fn gltf(g: &Geometry, material: &str, image_uri: Option<&str>, sampler: &str) -> String {
+    gltf_images(g, material, image_uri.as_slice(), sampler)
+}
+
+/// [`gltf`] with several images: texture `i` is image `uris[i]`, all with `sampler`.
+fn gltf_images(g: &Geometry, material: &str, uris: &[&str], sampler: &str) -> String {
     let mut bin: Vec<u8> = Vec::new();
     let mut views = Vec::new();
     let mut accessors = Vec::new();
@@ -151,10 +156,16 @@ fn gltf(g: &Geometry, material: &str, image_uri: Option<&str>, sampler: &str) ->
         accessors.join(",")
     )
     .unwrap();
-    if let Some(uri) = image_uri {
+    if !uris.is_empty() {
+        let images: Vec<String> = uris.iter().map(|u| format!(r#"{{"uri":"{u}"}}"#)).collect();
+        let textures: Vec<String> = (0..uris.len())
+            .map(|i| format!(r#"{{"source":{i},"sampler":0}}"#))
+            .collect();
         write!(
             json,
-            r#","images":[{{"uri":"{uri}"}}],"samplers":[{sampler}],"textures":[{{"source":0,"sampler":0}}]"#
+            r#","images":[{}],"samplers":[{sampler}],"textures":[{}]"#,
+            images.join(","),
+            textures.join(",")
         )
         .unwrap();
     }
@@ -577,4 +588,117 @@ fn metallic_one_next_to_a_texture_and_the_default_material_map_as_dielectrics() 
         assert_eq!(m.kd, glam::Vec3::splat(kd), "{material}");
         assert_eq!(m.ka, m.kd, "{material}");
     }
+}
+
+#[test]
+fn emissive_texture_times_its_factor_unlit() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("glow.png"),
+        png(2, 2, vec![RED, GREEN, BLUE, WHITE]),
+    )
+    .unwrap();
+    // A black dielectric: without light only the emission shows.
+    let m = r#"{"pbrMetallicRoughness":{"baseColorFactor":[0,0,0,1],"metallicFactor":0},
+        "emissiveFactor":[0.5,1,0.25],"emissiveTexture":{"index":0}}"#;
+    std::fs::write(
+        dir.path().join("quad.gltf"),
+        gltf(&quad(), m, Some("glow.png"), CLAMP),
+    )
+    .unwrap();
+    for shading in ["flat", "gouraud", "phong"] {
+        let toml = scene_toml("quad.gltf", 64, 0.0, "").replace(
+            "[[object]]",
+            &format!("[shading]\nmode = \"{shading}\"\n\n[[object]]"),
+        );
+        let (image, prepared) = render_toml(dir.path(), &toml);
+        assert!(
+            prepared.info().notes.is_empty(),
+            "{:?}",
+            prepared.info().notes
+        );
+        // The texel's linear colour (bytes 0 and 255 are exact) times the factor.
+        for (x, y, want) in [
+            (8, 8, [0.5, 0.0, 0.0]),
+            (56, 8, [0.0, 1.0, 0.0]),
+            (8, 56, [0.0, 0.0, 0.25]),
+            (56, 56, [0.5, 1.0, 0.25]),
+        ] {
+            let got = image.get(x, y);
+            assert!(close(rgb(got), want, 1e-6), "{shading} ({x}, {y}): {got:?}");
+        }
+    }
+}
+
+#[test]
+fn metallic_roughness_texture_halves_are_metal_and_dielectric() {
+    let dir = tempfile::tempdir().unwrap();
+    // Left texel: metallic (B) 0, roughness (G) 1; right: metallic 1, roughness byte 188
+    // (the PNG helper sRGB-encodes: linear 0.5 is the byte 188, read back as 188 / 255).
+    std::fs::write(
+        dir.path().join("mr.png"),
+        png(2, 1, vec![[0.0, 1.0, 0.0, 1.0], [0.0, 0.5, 1.0, 1.0]]),
+    )
+    .unwrap();
+    let m = r#"{"pbrMetallicRoughness":{"baseColorFactor":[0.8,0.6,0.4,1],"metallicFactor":1,
+        "roughnessFactor":1,"metallicRoughnessTexture":{"index":0}}}"#;
+    std::fs::write(
+        dir.path().join("quad.gltf"),
+        gltf(&quad(), m, Some("mr.png"), CLAMP),
+    )
+    .unwrap();
+    let c = glam::Vec3::new(0.8, 0.6, 0.4);
+    // Ambient only (the light is behind the quad): I = Ka Ia = Kd = (1 - m) C.
+    let (image, _) = render_toml(dir.path(), &scene_toml("quad.gltf", 64, 1.0, ""));
+    assert!(
+        close(rgb(image.get(8, 32)), c.to_array(), 1e-6),
+        "{:?}",
+        image.get(8, 32)
+    );
+    assert!(
+        close(rgb(image.get(56, 32)), [0.0; 3], 1e-6),
+        "{:?}",
+        image.get(56, 32)
+    );
+    // A head-on light: Kd (N.L = 1) and the highlight Ks (R.V)^n, by hand per half:
+    // dielectric Kd = C, Ks = 0.04, n = 1 (r = 1); metal Kd = 0, Ks = C,
+    // n = 2 / alpha^2 - 2 with alpha = r^2, r = 188 / 255.
+    let light = "[[light]]\nkind = \"directional\"\ndirection = [0.0, 0.0, -1.0]\n";
+    let (image, prepared) = render_toml(dir.path(), &scene_toml("quad.gltf", 64, 0.0, light));
+    let r = 188.0f32 / 255.0;
+    let alpha = r * r;
+    let n_metal = 2.0 / (alpha * alpha) - 2.0;
+    let lighting = prepared.lighting();
+    for (x, y) in [(8, 32), (4, 10), (56, 32), (60, 50)] {
+        let p = glam::Vec3::new(
+            (x as f32 + 0.5) / 32.0 - 1.0,
+            1.0 - (y as f32 + 0.5) / 32.0,
+            0.0,
+        );
+        let (kd, ks, n) = if x < 32 {
+            (c, glam::Vec3::splat(0.04), 1.0)
+        } else {
+            (glam::Vec3::ZERO, c, n_metal)
+        };
+        let want = lighting.shade(
+            &illum_lighting::Material::new(kd, kd, ks, n),
+            p,
+            glam::Vec3::Z,
+            glam::Vec3::Z,
+        );
+        let got = image.get(x, y);
+        assert!(
+            close(rgb(got), want.to_array(), 1e-4),
+            "({x}, {y}): {got:?} want {want}"
+        );
+    }
+    // Gouraud and flat light the material at the texture's mean: metallic 128 / 255.
+    let mean = prepared.info().materials[0].material;
+    let m = 128.0f32 / 255.0;
+    assert!(mean.kd.abs_diff_eq(c * (1.0 - m), 1e-6), "{mean:?}");
+    assert!(
+        mean.ks
+            .abs_diff_eq(glam::Vec3::splat(0.04 * (1.0 - m)) + c * m, 1e-6),
+        "{mean:?}"
+    );
 }
