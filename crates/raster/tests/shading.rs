@@ -811,8 +811,7 @@ fn forward_and_deferred_gouraud_agree_to_the_bit() {
         uvs: &[],
         textures: &textures,
         alpha_cutoff: &cutoff,
-        opacity: &[],
-        vertex_alpha: None,
+        ..illum_raster::Surface::default()
     };
     for (w, h, samples) in [(37, 29, 1), (30, 22, 3)] {
         let s = Settings {
