@@ -12,12 +12,18 @@ const ALPHA_RANGE: (f32, f32) = (0.02, 1.0);
 
 /// A glTF metallic-roughness material as Phong coefficients.
 ///
-/// `Kd = (1 - m) C`, `Ka = Kd`, `Ks = 0.04 (1 - m) + m C`, `n = max(2 / alpha^2 - 2, 1)` with
-/// `alpha = clamp(r^2, 0.02, 1)`, where `C` is the base colour, `m` metallic and `r`
+/// `Kd = (1 - m) C`, `Ks = 0.04 (1 - m) + m C`, `Ka = C`, `n = max(2 / alpha^2 - 2, 1)`
+/// with `alpha = clamp(r^2, 0.02, 1)`, where `C` is the base colour, `m` metallic and `r`
 /// roughness. Dielectrics reflect 4% at normal incidence (F0 of an index of 1.5) and metals
 /// tint their reflection with the base colour and have no diffuse term; `2 / alpha^2 - 2` is
 /// the Phong exponent whose lobe matches a Beckmann/GGX lobe of width alpha (Walter et al.
 /// 2007). alpha is kept at least 0.02 so that smooth surfaces keep a visible highlight.
+///
+/// The ambient term `Ka Ia` stands for light arriving from everywhere: a dielectric reflects
+/// it diffusely (`Kd = C`), a metal mirrors it tinted by its colour (`m C`, the uniform
+/// surround seen in a mirror), so `Ka = (1 - m) C + m C = C` (a dielectric's 4% specular
+/// part is left out, so that an unlit textured surface shows its texture exactly). With
+/// `Ka = Kd` a metal (`Kd = 0`) would be black wherever no light's highlight falls.
 ///
 /// Inputs from files may be anything: negative or non-finite channels of `C` become 0, `m` is
 /// clamped to `[0, 1]` (non-finite: 1, glTF's default), a non-finite `r` is 1.
@@ -28,7 +34,7 @@ const ALPHA_RANGE: (f32, f32) = (0.02, 1.0);
 ///
 /// let m = metallic_roughness(Vec3::new(1.0, 0.5, 0.0), 0.5, 0.5);
 /// assert_eq!(m.kd, Vec3::new(0.5, 0.25, 0.0));
-/// assert_eq!(m.ka, m.kd);
+/// assert_eq!(m.ka, Vec3::new(1.0, 0.5, 0.0));
 /// assert!(m.ks.abs_diff_eq(Vec3::new(0.52, 0.27, 0.02), 1e-6));
 /// assert_eq!(m.n, 30.0); // alpha = 0.25
 /// ```
@@ -42,7 +48,7 @@ pub fn metallic_roughness(base: Vec3, metallic: f32, roughness: f32) -> Material
     };
     let kd = c * (1.0 - m);
     let ks = Vec3::splat(0.04 * (1.0 - m)) + c * m;
-    Material::new(kd, kd, ks, phong_exponent(roughness))
+    Material::new(c, kd, ks, phong_exponent(roughness))
 }
 
 /// `n = max(2 / alpha^2 - 2, 1)`, `alpha = clamp(roughness^2, 0.02, 1)`.
@@ -145,7 +151,7 @@ mod tests {
         let d = metallic_roughness(c, 0.0, 1.0);
         assert_eq!((d.ka, d.kd, d.ks, d.n), (c, c, Vec3::splat(0.04), 1.0));
         let m = metallic_roughness(c, 1.0, 0.0);
-        assert_eq!((m.ka, m.kd, m.ks), (Vec3::ZERO, Vec3::ZERO, c));
+        assert_eq!((m.ka, m.kd, m.ks), (c, Vec3::ZERO, c));
         // alpha = 0.02: n = 2 / 0.0004 - 2.
         assert!((m.n - 4998.0).abs() < 0.1, "{}", m.n);
     }

@@ -216,8 +216,9 @@ fn metallic_roughness_map_makes_one_half_metal_and_the_other_dielectric() {
         let got = rgb(f.pixel(x, y));
         assert!(got.abs_diff_eq(want, 1e-4), "({x}, {y}) {got} want {want}");
     }
-    // Off the highlight the metal is black (no ambient or diffuse part), the dielectric not.
-    assert!(rgb(f.pixel(60, 60)).max_element() < 1e-3);
+    // Off the highlight the metal shows only the surround it mirrors, Ka Ia = C Ia (no diffuse
+    // part); the dielectric also its diffuse part.
+    assert!(rgb(f.pixel(60, 60)).abs_diff_eq(base * 0.25, 1e-3));
     assert!(rgb(f.pixel(3, 60)).min_element() > 0.2 * 0.25);
     // Gouraud and flat light with the mesh's material: Ia Ka + Kd (N.L = 1) + Ks spec.
     for mode in [ShadingMode::Flat, ShadingMode::Gouraud] {

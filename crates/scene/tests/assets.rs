@@ -586,7 +586,9 @@ fn metallic_one_next_to_a_texture_and_the_default_material_map_as_dielectrics() 
         let (_, prepared) = render_toml(dir.path(), &scene_toml("quad.gltf", 8, 1.0, ""));
         let m = prepared.info().materials[0].material;
         assert_eq!(m.kd, glam::Vec3::splat(kd), "{material}");
-        assert_eq!(m.ka, m.kd, "{material}");
+        // Ka = C whatever the metallic value: the explicit grey metal keeps Ka = 0.5.
+        let c = if kd == 0.0 { 0.5 } else { 1.0 };
+        assert_eq!(m.ka, glam::Vec3::splat(c), "{material}");
     }
 }
 
@@ -648,18 +650,16 @@ fn metallic_roughness_texture_halves_are_metal_and_dielectric() {
     )
     .unwrap();
     let c = glam::Vec3::new(0.8, 0.6, 0.4);
-    // Ambient only (the light is behind the quad): I = Ka Ia = Kd = (1 - m) C.
+    // Ambient only (the light is behind the quad): I = Ka Ia = C on both halves, the
+    // dielectric reflecting the surround diffusely, the metal mirroring it.
     let (image, _) = render_toml(dir.path(), &scene_toml("quad.gltf", 64, 1.0, ""));
-    assert!(
-        close(rgb(image.get(8, 32)), c.to_array(), 1e-6),
-        "{:?}",
-        image.get(8, 32)
-    );
-    assert!(
-        close(rgb(image.get(56, 32)), [0.0; 3], 1e-6),
-        "{:?}",
-        image.get(56, 32)
-    );
+    for x in [8, 56] {
+        assert!(
+            close(rgb(image.get(x, 32)), c.to_array(), 1e-6),
+            "{:?}",
+            image.get(x, 32)
+        );
+    }
     // A head-on light: Kd (N.L = 1) and the highlight Ks (R.V)^n, by hand per half:
     // dielectric Kd = C, Ks = 0.04, n = 1 (r = 1); metal Kd = 0, Ks = C,
     // n = 2 / alpha^2 - 2 with alpha = r^2, r = 188 / 255.
@@ -681,7 +681,7 @@ fn metallic_roughness_texture_halves_are_metal_and_dielectric() {
             (glam::Vec3::ZERO, c, n_metal)
         };
         let want = lighting.shade(
-            &illum_lighting::Material::new(kd, kd, ks, n),
+            &illum_lighting::Material::new(c, kd, ks, n),
             p,
             glam::Vec3::Z,
             glam::Vec3::Z,

@@ -430,7 +430,8 @@ fn metallic_roughness_mapping() {
     let p = Prepared::new(&Scene::load(&path, &ModelOptions::default()).unwrap()).unwrap();
     let m = p.info().materials[0].material;
     assert_eq!(m.kd, Vec3::ZERO);
-    assert_eq!(m.ka, Vec3::ZERO);
+    // A metal mirrors the uniform surround with its colour: Ka = C.
+    assert_eq!(m.ka, Vec3::new(0.9, 0.6, 0.3));
     assert_eq!(m.ks, Vec3::new(0.9, 0.6, 0.3));
     // alpha = 0.25, n = 2 / 0.0625 - 2 = 30.
     assert!((m.n - 30.0).abs() < 1e-4, "{}", m.n);
