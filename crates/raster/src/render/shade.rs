@@ -637,6 +637,7 @@ fn gather_lanes(
     let mut lanes = [(Vec3A::ZERO, Vec3A::ZERO, Vec3::ONE); GROUP];
     let mut key = None;
     let mut first = usize::MAX;
+    let mut tinted = false;
     for (i, &id) in gid.iter().enumerate() {
         if id == EMPTY {
             continue;
@@ -646,6 +647,7 @@ fn gather_lanes(
         if cache.mapped {
             return false;
         }
+        tinted |= cache.tinted || cache.textured;
         lanes[i] = cache.point_at(f, za[i], b1[i], b2[i]);
         match key {
             None => {
@@ -671,7 +673,12 @@ fn gather_lanes(
     let xyz = |m: Mat4| [m.x_axis, m.y_axis, m.z_axis];
     let p = xyz(columns(lanes.map(|l| l.0.extend(0.0))));
     let n = xyz(columns(lanes.map(|l| l.1.extend(0.0))));
-    let t = xyz(columns(lanes.map(|l| l.2.extend(0.0))));
+    // Untinted lanes have t = 1 (what `point_at` returns): no transpose for them.
+    let t = if tinted {
+        xyz(columns(lanes.map(|l| l.2.extend(0.0))))
+    } else {
+        [Vec4::ONE; 3]
+    };
     put_group(pts, lane, &p, &n, &t);
     true
 }
