@@ -22,10 +22,11 @@ use glam::{Vec3, Vec4};
 use illum_lighting::Material;
 use rayon::prelude::*;
 
+use super::shade::SourceTriangle;
 use super::{Chunk, Frame, Grid, MAX_RADIANCE, tinted};
 use crate::raster::{EMPTY, SetupVert, Tile, TileScratch, raster_triangle_with};
 use crate::texture::UvSetup;
-use crate::{Primitives, ShadingMode, Texture};
+use crate::{ShadingMode, Texture};
 
 /// One blended triangle (or clipped piece of one) ready for the tiles.
 #[derive(Clone, Copy, Debug)]
@@ -147,18 +148,13 @@ struct TriShade<'t> {
 
 impl<'t> TriShade<'t> {
     fn new(f: &Frame<'_, 't>, id: u32) -> Self {
-        let m = f.info.partition_point(|i| i.prim_base <= id) - 1;
+        let SourceTriangle {
+            mesh: m,
+            corners: tri,
+            face,
+            ..
+        } = SourceTriangle::of(f, id);
         let (mesh, info) = (&f.meshes[m], f.info[m]);
-        let t = (id - info.prim_base) as usize;
-        let Primitives::Triangles {
-            triangles,
-            source_face,
-        } = mesh.primitives
-        else {
-            unreachable!("blended primitives are triangles");
-        };
-        let tri = triangles[t];
-        let face = source_face[t] as usize;
         let mat = mesh.face_materials[face] as usize;
         let material = mesh.materials[mat];
         let surface = f.surfaces.get(m).copied().flatten();

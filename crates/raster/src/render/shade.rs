@@ -51,21 +51,13 @@ pub(super) struct ShadeCache {
 impl ShadeCache {
     /// Fetches what the shading mode needs of deferred primitive `id`.
     fn load(&mut self, f: &Frame<'_, '_>, id: u32) {
-        let m = if f.info.len() == 1 {
-            0
-        } else {
-            f.info.partition_point(|i| i.prim_base <= id) - 1
-        };
+        let SourceTriangle {
+            mesh: m,
+            index: t,
+            corners: tri,
+            face,
+        } = SourceTriangle::of(f, id);
         let (mesh, info) = (&f.meshes[m], f.info[m]);
-        let t = (id - info.prim_base) as usize;
-        let Primitives::Triangles {
-            triangles,
-            source_face,
-        } = mesh.primitives
-        else {
-            unreachable!("deferred samples come from triangles");
-        };
-        let tri = triangles[t];
         self.load_texture(f, m, t, tri);
         match f.settings.shading {
             ShadingMode::Gouraud if self.textured => {
@@ -92,7 +84,7 @@ impl ShadeCache {
                 self.spec = edges(self.spec);
             }
             ShadingMode::Flat => {
-                self.flat = f.face_colors[info.face_base + source_face[t] as usize];
+                self.flat = f.face_colors[info.face_base + face];
             }
             ShadingMode::Gouraud => self.c = corner_colors(f, info, t, tri),
             ShadingMode::Phong => {
@@ -104,7 +96,7 @@ impl ShadeCache {
                 }
                 let index = match info.uniform {
                     Some(index) => index,
-                    None => mesh.face_materials[source_face[t] as usize],
+                    None => mesh.face_materials[face],
                 };
                 let key = (m as u32, index);
                 if !self.valid || key != self.material_key {
@@ -272,6 +264,43 @@ impl ShadeCache {
                     .shade(&m, p.into(), Vec3::from(n).normalize_or_zero())
                     + e
             }
+        }
+    }
+}
+
+/// Where primitive `id` of the frame comes from: its mesh, its index there, its corners and
+/// its source polygon.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct SourceTriangle {
+    pub mesh: usize,
+    pub index: usize,
+    pub corners: [u32; 3],
+    pub face: usize,
+}
+
+impl SourceTriangle {
+    /// The triangle behind a deferred or blended primitive id (always a triangle: whole
+    /// polygons are shaded during scan conversion).
+    #[inline]
+    pub(super) fn of(f: &Frame<'_, '_>, id: u32) -> Self {
+        let m = if f.info.len() == 1 {
+            0
+        } else {
+            f.info.partition_point(|i| i.prim_base <= id) - 1
+        };
+        let t = (id - f.info[m].prim_base) as usize;
+        let Primitives::Triangles {
+            triangles,
+            source_face,
+        } = f.meshes[m].primitives
+        else {
+            unreachable!("deferred and blended primitives are triangles");
+        };
+        Self {
+            mesh: m,
+            index: t,
+            corners: triangles[t],
+            face: source_face[t] as usize,
         }
     }
 }
