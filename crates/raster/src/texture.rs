@@ -156,17 +156,7 @@ impl Texture {
         wrap_s: WrapMode,
         wrap_t: WrapMode,
     ) -> Result<Self, TextureError> {
-        check(width, height, texels.len())?;
-        Ok(Self::with_chain(
-            Level {
-                width,
-                height,
-                texels: texels.to_vec(),
-            },
-            wrap_s,
-            wrap_t,
-            false,
-        ))
+        Self::from_bytes(width, height, texels.to_vec(), wrap_s, wrap_t, false)
     }
 
     /// A texture from linear RGBA texels (encoded to 8-bit sRGB, values clamped to `[0, 1]`).
@@ -177,7 +167,6 @@ impl Texture {
         wrap_s: WrapMode,
         wrap_t: WrapMode,
     ) -> Result<Self, TextureError> {
-        check(width, height, texels.len())?;
         let texels = texels
             .iter()
             .map(|t| {
@@ -189,16 +178,7 @@ impl Texture {
                 ]
             })
             .collect();
-        Ok(Self::with_chain(
-            Level {
-                width,
-                height,
-                texels,
-            },
-            wrap_s,
-            wrap_t,
-            false,
-        ))
+        Self::from_bytes(width, height, texels, wrap_s, wrap_t, false)
     }
 
     /// A data texture from linear RGBA values (clamped to `[0, 1]`), stored as 8-bit unorm
@@ -221,18 +201,8 @@ impl Texture {
         wrap_s: WrapMode,
         wrap_t: WrapMode,
     ) -> Result<Self, TextureError> {
-        check(width, height, texels.len())?;
         let texels = texels.iter().map(|t| t.map(unorm8)).collect();
-        Ok(Self::with_chain(
-            Level {
-                width,
-                height,
-                texels,
-            },
-            wrap_s,
-            wrap_t,
-            true,
-        ))
+        Self::from_bytes(width, height, texels, wrap_s, wrap_t, true)
     }
 
     /// Whether this is a data texture (linear bytes, [`Texture::from_linear_data`]).
@@ -252,10 +222,25 @@ impl Texture {
         }
     }
 
-    /// The chain down to 1 x 1: level `k + 1` is `max(1, floor(size_k / 2))` a side, each texel
-    /// the mean of the (up to) 2 x 2 texels it covers in level `k` (box filter, on linear values).
-    /// An odd side's last row or column is folded into its neighbour's texel (a 3-wide box there).
-    fn with_chain(base: Level, wrap_s: WrapMode, wrap_t: WrapMode, data: bool) -> Self {
+    /// Checks that `texels` holds `width x height` texels, then builds the chain down to 1 x 1:
+    /// level `k + 1` is `max(1, floor(size_k / 2))` a side, each texel the mean of the (up to)
+    /// 2 x 2 texels it covers in level `k` (box filter, on linear values, re-encoded as the base
+    /// level's bytes). An odd side's last row or column is folded into its neighbour's texel (a
+    /// 3-wide box there).
+    fn from_bytes(
+        width: u32,
+        height: u32,
+        texels: Vec<[u8; 4]>,
+        wrap_s: WrapMode,
+        wrap_t: WrapMode,
+        data: bool,
+    ) -> Result<Self, TextureError> {
+        check(width, height, texels.len())?;
+        let base = Level {
+            width,
+            height,
+            texels,
+        };
         let lut: &[f32; 256] = if data {
             &UNORM_TO_LINEAR
         } else {
@@ -301,12 +286,12 @@ impl Texture {
                 texels,
             });
         }
-        Self {
+        Ok(Self {
             levels,
             wrap_s,
             wrap_t,
             data,
-        }
+        })
     }
 
     /// Number of mip levels (1 for a 1 x 1 texture).
