@@ -58,7 +58,7 @@ impl ShadeCache {
             face,
         } = SourceTriangle::of(f, id);
         let (mesh, info) = (&f.meshes[m], f.info[m]);
-        self.load_texture(f, m, t, tri);
+        self.load_texture(f, m, face, tri);
         match f.settings.shading {
             ShadingMode::Gouraud if self.textured => {
                 // The corners lit twice: ambient + diffuse (the texture's part) and specular.
@@ -109,18 +109,16 @@ impl ShadeCache {
         self.valid = true;
     }
 
-    /// Sets up the texture and maps of triangle `t` of mesh `m`, when its material has them.
-    fn load_texture(&mut self, f: &Frame<'_, '_>, m: usize, t: usize, tri: [u32; 3]) {
+    /// Sets up the texture and maps of triangle `tri` (of source polygon `face`) of mesh `m`,
+    /// when its material has them.
+    fn load_texture(&mut self, f: &Frame<'_, '_>, m: usize, face: usize, tri: [u32; 3]) {
         self.textured = false;
         self.mapped = false;
         let Some(Some(surface)) = f.surfaces.get(m) else {
             return;
         };
         let mesh = &f.meshes[m];
-        let Primitives::Triangles { source_face, .. } = mesh.primitives else {
-            return;
-        };
-        let mat = mesh.face_materials[source_face[t] as usize];
+        let mat = mesh.face_materials[face];
         self.mapped = surface.has_maps(mat as usize);
         if surface.textures[mat as usize].is_none() && !self.mapped {
             return;
