@@ -17,6 +17,31 @@ use crate::clip::{INV_SUB, SUB};
 pub(crate) const EMPTY: u32 = u32::MAX;
 /// Sample id of a sample shaded during scan conversion (polygons): its colour is in `zpq.yzw`.
 pub(crate) const FORWARD: u32 = u32::MAX - 1;
+/// First sample id of a Phong sample whose point pass 1 interpolated into the [`GBuffer`]:
+/// ids `GBUFFER..FORWARD` name the frame's material slot `id - GBUFFER` (primitive ids are
+/// below it).
+pub(crate) const GBUFFER: u32 = 1 << 31;
+
+/// Forward Phong's per-sample points, written by pass 1 where the depth test passes and read
+/// by pass 2: position, normal (not yet renormalized) and tint, channel by channel, so that
+/// four neighbouring samples load as one vector.
+#[derive(Debug, Default)]
+pub(crate) struct GBuffer {
+    pub p: [Vec<f32>; 3],
+    pub n: [Vec<f32>; 3],
+    pub t: [Vec<f32>; 3],
+}
+
+impl GBuffer {
+    /// Room for `n` samples; contents are not cleared (only covered samples are read).
+    fn reserve(&mut self, n: usize) {
+        for v in self.p.iter_mut().chain(&mut self.n).chain(&mut self.t) {
+            if v.len() < n {
+                v.resize(n, 0.0);
+            }
+        }
+    }
+}
 
 /// Restart the incremental stepping from the plane equation every this many samples
 /// (aligned to absolute columns), so the values are the same whatever the tile size.
@@ -87,6 +112,8 @@ pub(crate) struct TileScratch {
     pub gathered: Vec<crate::render::Gathered>,
     /// The blend pass: the alpha of each sample (1 opaque, 0 empty, between: blended only).
     pub alpha: Vec<f32>,
+    /// Forward Phong: the interpolated points of the samples with [`GBUFFER`] ids.
+    pub gbuf: GBuffer,
     edges: Vec<PEdge>,
     active: Vec<u32>,
     xings: Vec<Crossing>,
@@ -99,6 +126,7 @@ impl TileScratch {
         self.zpq.resize(n, Vec4::new(f32::INFINITY, 0.0, 0.0, 0.0));
         self.ids.clear();
         self.ids.resize(n, if count { 0 } else { EMPTY });
+        self.gbuf.reserve(n);
     }
 }
 

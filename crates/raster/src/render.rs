@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use self::shade::{CACHE_WAYS, Pending, ShadeCache, resolve_tile, shade_tile};
 use crate::clip::{ClipVert, ScreenVert, Viewport};
 use crate::raster::{
-    FORWARD, PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon,
+    FORWARD, GBUFFER, PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon,
     raster_triangle, raster_triangle_with,
 };
 use crate::{
@@ -46,6 +46,18 @@ struct MeshInfo {
     corner_base: Option<usize>,
     /// The material of every face, when they share one (saves two lookups per sample).
     uniform: Option<u32>,
+    /// First of the mesh's material slots in `Frame::slots`.
+    slot_base: u32,
+}
+
+/// One material of one mesh, as forward Phong's sample ids name it (`GBUFFER + slot`).
+#[derive(Clone, Copy, Debug)]
+struct Slot {
+    material: Material,
+    /// `(mesh, index)`, the batch key of the deferred path.
+    key: (u32, u32),
+    /// Whether the mesh has vertex colours (the G-buffer's tint is then set).
+    tinted: bool,
 }
 
 /// A clipped polygon ready for the tiles.
@@ -168,6 +180,8 @@ struct Frame<'a, 'm> {
     face_used: Option<&'a [AtomicU8]>,
     /// Texturing per mesh (empty: none).
     surfaces: &'a [Option<crate::Surface<'m>>],
+    /// Every mesh's materials, for the ids of forward Phong samples.
+    slots: &'a [Slot],
 }
 
 /// Reusable renderer: keeps its buffers across frames (no allocation per frame once warm).
@@ -181,6 +195,7 @@ pub struct Renderer {
     times: StageTimes,
     tile_px: Option<(u32, u32)>,
     info: Vec<MeshInfo>,
+    slots: Vec<Slot>,
     verts: Vec<ScreenVert>,
     vert_colors: Vec<Vec3>,
     corner_colors: Vec<[Vec3; 3]>,
@@ -353,8 +368,9 @@ impl Renderer {
 
         // Layout of the frame-wide buffers.
         self.info.clear();
+        self.slots.clear();
         let (mut nv, mut np, mut nf, mut nc) = (0usize, 0usize, 0usize, 0usize);
-        for mesh in meshes {
+        for (m, mesh) in meshes.iter().enumerate() {
             let uniform = uniform_material(mesh);
             let corner = (!count
                 && mode == ShadingMode::Gouraud
@@ -368,7 +384,18 @@ impl Renderer {
                 face_base: nf,
                 corner_base: corner,
                 uniform,
+                slot_base: self.slots.len() as u32,
             });
+            self.slots.extend(
+                mesh.materials
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &material)| Slot {
+                        material,
+                        key: (m as u32, i as u32),
+                        tinted: mesh.colors.is_some(),
+                    }),
+            );
             if corner.is_some() {
                 nc += n;
             }
@@ -487,6 +514,7 @@ impl Renderer {
             used: gouraud.then_some(&self.used[..]),
             face_used: flat.then_some(&self.face_used[..]),
             surfaces,
+            slots: &self.slots,
         };
         let chunks = &mut self.chunks[..jobs];
         chunks.par_iter_mut().for_each(|ch| setup_chunk(ch, &frame));
@@ -594,6 +622,7 @@ impl Renderer {
             used: None,
             face_used: None,
             surfaces,
+            slots: &self.slots,
         };
         let chunks = &self.chunks[..jobs];
 
@@ -1362,6 +1391,8 @@ fn raster_tile(
     s.clear(tile.len(), count);
     let perspective = f.settings.interpolation == Interpolation::Perspective;
     let mut shaded = 0;
+    // Written by forward Phong's samples while `s` is lent to the scan conversion.
+    let mut gbuf = std::mem::take(&mut s.gbuf);
     for ch in chunks {
         let entries = &ch.bins[t];
         if entries.is_empty() {
@@ -1370,7 +1401,10 @@ fn raster_tile(
         let mesh = &f.meshes[ch.mesh];
         let info = f.info[ch.mesh];
         match mesh.primitives {
-            Primitives::Triangles { triangles, .. } => {
+            Primitives::Triangles {
+                triangles,
+                source_face,
+            } => {
                 // Untextured Gouraud is shaded here, forward: the corners' colours are read in
                 // submission order, nearly sequential in memory, and a covered sample costs one
                 // interpolation, instead of a fetch of its triangle in screen order in pass 2.
@@ -1381,10 +1415,24 @@ fn raster_tile(
                     && f.surfaces.get(ch.mesh).is_some_and(|s| {
                         s.is_some_and(|s| s.alpha_cutoff.iter().any(|&c| c > 0.0))
                     });
+                // Untextured Phong interpolates its points here, forward, for the same reason:
+                // pass 2 then reads them in screen order from the tile's G-buffer.
+                let phong = !count
+                    && f.settings.shading == ShadingMode::Phong
+                    && f.surfaces.get(ch.mesh).is_none_or(Option::is_none)
+                    && f.slots.len() < (FORWARD - GBUFFER) as usize;
                 for &e in entries {
                     if e & CLIPPED_BIT != 0 {
                         let (v, id) = &ch.clipped[(e & !CLIPPED_BIT) as usize];
-                        if masked {
+                        if phong && small(v) {
+                            let t = (id - info.prim_base) as usize;
+                            let fp =
+                                shade::ForwardPhong::new(f, ch.mesh, triangles[t], source_face[t]);
+                            raster_triangle_with(s, tile, v, fp.id, false, |i, a| {
+                                fp.write(&mut gbuf, i, a);
+                                Some(a)
+                            });
+                        } else if masked {
                             raster_masked(s, f, tile, v, *id, count, ch.mesh);
                         } else {
                             raster_triangle(s, tile, v, *id, count);
@@ -1430,7 +1478,14 @@ fn raster_tile(
                             },
                         ]
                     };
-                    if forward {
+                    if phong && small(&v) {
+                        let t = (e - info.prim_base) as usize;
+                        let fp = shade::ForwardPhong::new(f, ch.mesh, tri, source_face[t]);
+                        raster_triangle_with(s, tile, &v, fp.id, false, |i, a| {
+                            fp.write(&mut gbuf, i, a);
+                            Some(a)
+                        });
+                    } else if forward {
                         let c = shade::corner_colors(f, info, (e - info.prim_base) as usize, tri);
                         raster_triangle_with(s, tile, &v, FORWARD, false, |_, a| {
                             shaded += 1;
@@ -1452,7 +1507,22 @@ fn raster_tile(
             }
         }
     }
+    s.gbuf = gbuf;
     if count { 0 } else { shaded }
+}
+
+/// Forward Phong pays per covered sample in pass 1 what the deferred path saves on a fetch of
+/// the triangle in pass 2; triangles with more samples than this a side stay deferred, where
+/// groups of four samples of one triangle are interpolated with one SIMD operation per quantity.
+const FORWARD_EXTENT: i32 = 8;
+
+/// Whether a triangle's bounding box is at most [`FORWARD_EXTENT`] samples a side.
+#[inline]
+fn small(v: &[SetupVert; 3]) -> bool {
+    let extent =
+        |c: [i32; 3]| i64::from(c[0].max(c[1]).max(c[2])) - i64::from(c[0].min(c[1]).min(c[2]));
+    let limit = i64::from(FORWARD_EXTENT) * crate::clip::SUB;
+    extent(v.map(|p| p.x)) <= limit && extent(v.map(|p| p.y)) <= limit
 }
 
 fn polygon_into_tile(

@@ -693,7 +693,8 @@ impl Visibility for AllVisible {
 
 /// Pass 2 takes three paths: groups of four samples on one triangle (one SIMD operation per
 /// quantity), groups over several triangles (lane by lane), and sample by sample (always
-/// taken with a visibility hook). They must agree to the bit, or the image would depend on
+/// taken with a visibility hook), each from points interpolated in pass 1 (forward Phong,
+/// small triangles) or in pass 2 (larger triangles, and any triangle of a mesh with a surface). They must agree to the bit, or the image would depend on
 /// where a triangle edge falls against the groups. Odd widths put partial groups at the
 /// right edge; a second material and vertex colours split groups and batches.
 #[test]
@@ -740,10 +741,21 @@ fn grouped_batched_and_sample_by_sample_shading_agree_to_the_bit() {
             ],
             specular,
         };
+        // Small triangles are interpolated forward in pass 1 (into the G-buffer), larger ones
+        // (at 160 x 120) in pass 2; with a texture-less surface all of them in pass 2.
+        let textures = [None, None];
+        let cutoff = [0.0, 0.0];
+        let surface = illum_raster::Surface {
+            uvs: &[],
+            textures: &textures,
+            alpha_cutoff: &cutoff,
+            ..illum_raster::Surface::default()
+        };
         for (mesh, (w, h, samples)) in [
             (&geo, (37, 29, 1)),
             (&tinted, (64, 48, 1)),
             (&geo, (30, 22, 2)),
+            (&tinted, (160, 120, 1)),
         ] {
             let s = Settings {
                 width: w,
@@ -766,15 +778,33 @@ fn grouped_batched_and_sample_by_sample_shading_agree_to_the_bit() {
                 .pixels()
                 .to_vec();
             assert_eq!(r.stats().samples_shaded, shaded);
+            let deferred = r
+                .render_textured(
+                    &camera,
+                    &lighting,
+                    &[mesh.mesh()],
+                    &[Some(surface)],
+                    &s,
+                    None,
+                )
+                .unwrap()
+                .pixels()
+                .to_vec();
+            assert_eq!(r.stats().samples_shaded, shaded);
             assert!(
                 shaded > (w * h) as usize / 3,
                 "the sphere fills the frame: {shaded}"
             );
-            for (i, (a, b)) in batched.iter().zip(&single).enumerate() {
+            for (i, ((a, b), c)) in batched.iter().zip(&single).zip(&deferred).enumerate() {
                 assert_eq!(
                     a.map(f32::to_bits),
                     b.map(f32::to_bits),
                     "{specular:?} {w}x{h}x{samples} pixel {i}: {a:?} vs {b:?}"
+                );
+                assert_eq!(
+                    a.map(f32::to_bits),
+                    c.map(f32::to_bits),
+                    "{specular:?} {w}x{h}x{samples} pixel {i}, deferred: {a:?} vs {c:?}"
                 );
             }
         }

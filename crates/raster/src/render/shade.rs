@@ -18,7 +18,7 @@ use illum_lighting::{LANES, Lanes, Lighting, Material, PointBatch};
 use crate::texture::UvSetup;
 
 use super::{Frame, tinted};
-use crate::raster::{EMPTY, FORWARD, Tile, TileScratch};
+use crate::raster::{EMPTY, FORWARD, GBUFFER, GBuffer, Tile, TileScratch};
 use crate::{Primitives, ShadingMode};
 
 /// The source triangle of the last deferred sample, fetched once for the samples that follow.
@@ -330,6 +330,81 @@ pub(super) fn gouraud_sample(c: &[Vec3A; 3], a: Vec4) -> Vec4 {
     Vec4::new(a.x, v.x, v.y, v.z)
 }
 
+/// Forward Phong's triangle in pass 1: its corners' positions, normals and colours in
+/// [`edges`] form, interpolated into the tile's G-buffer at each sample that passes the depth
+/// test with the operations of the deferred path ([`ShadeCache::phong_point`]), so that both
+/// give the same bits.
+pub(super) struct ForwardPhong {
+    p: [Vec3A; 3],
+    n: [Vec3A; 3],
+    c: Option<[Vec3A; 3]>,
+    /// The samples' id: [`GBUFFER`] plus the material's slot.
+    pub id: u32,
+}
+
+impl ForwardPhong {
+    /// A triangle of mesh `m` with corners `tri`, of source polygon `face`.
+    #[inline]
+    pub(super) fn new(f: &Frame<'_, '_>, m: usize, tri: [u32; 3], face: u32) -> Self {
+        let (mesh, info) = (&f.meshes[m], f.info[m]);
+        let index = match info.uniform {
+            Some(index) => index,
+            None => mesh.face_materials[face as usize],
+        };
+        Self {
+            p: edges(tri.map(|v| mesh.positions[v as usize].into())),
+            n: edges(tri.map(|v| mesh.normals[v as usize].into())),
+            c: mesh
+                .colors
+                .map(|c| edges(tri.map(|v| c[v as usize].into()))),
+            id: GBUFFER + info.slot_base + index,
+        }
+    }
+
+    /// Writes the point at sample `i`, `a = (z, b1/w, b2/w, 1/w)`, into `g`.
+    // Called per covered sample inside the scan conversion's innermost loop.
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
+    pub(super) fn write(&self, g: &mut GBuffer, i: usize, a: Vec4) {
+        let inv_q = 1.0 / a.w;
+        let (b1, b2) = (a.y * inv_q, a.z * inv_q);
+        let p = lerp3(&self.p, b1, b2);
+        let n = lerp3(&self.n, b1, b2);
+        for c in 0..3 {
+            g.p[c][i] = p[c];
+            g.n[c][i] = n[c];
+        }
+        if let Some(col) = &self.c {
+            let t = lerp3(col, b1, b2);
+            for c in 0..3 {
+                g.t[c][i] = t[c];
+            }
+        }
+    }
+}
+
+/// Pass 2 for one forward Phong sample (id `id`, at `k` in the tile) without the batch.
+#[inline]
+fn shade_gbuffer(f: &Frame<'_, '_>, g: &GBuffer, id: u32, k: usize) -> Vec3 {
+    let slot = &f.slots[(id - GBUFFER) as usize];
+    let at = |v: &[Vec<f32>; 3]| Vec3::new(v[0][k], v[1][k], v[2][k]);
+    let m = if slot.tinted {
+        tinted(&slot.material, at(&g.t))
+    } else {
+        slot.material
+    };
+    f.shader.shade(&m, at(&g.p), at(&g.n).normalize_or_zero())
+}
+
+/// The material slot of a group whose visible samples are all forward Phong samples of one
+/// material.
+#[inline]
+fn gbuffer_slot(gid: &[u32]) -> Option<usize> {
+    let id = *gid.iter().find(|&&i| i != EMPTY)?;
+    ((GBUFFER..FORWARD).contains(&id) && gid.iter().all(|&i| i == id || i == EMPTY))
+        .then(|| (id - GBUFFER) as usize)
+}
+
 /// A triangle's corner values as `[v0, v1 - v0, v2 - v0]`, the form [`lerp3`] interpolates.
 #[inline]
 fn edges(v: [Vec3A; 3]) -> [Vec3A; 3] {
@@ -500,6 +575,7 @@ pub(super) fn shade_tile(
         ids,
         color,
         gathered,
+        gbuf,
         ..
     } = s;
     // Only covered samples are written and read: the buffer is not cleared between tiles.
@@ -518,8 +594,32 @@ pub(super) fn shade_tile(
             if gid.iter().all(|&id| id == EMPTY) {
                 continue;
             }
+            // Forward Phong: the points are in the G-buffer, in channel lanes already.
+            if batched
+                && len == GROUP
+                && let Some(slot) = gbuffer_slot(gid)
+            {
+                let slot = &f.slots[slot];
+                let lane = open_group(gathered, &mut nb, slot.key, &slot.material, g0);
+                let load =
+                    |v: &[Vec<f32>; 3]| [0, 1, 2].map(|c| Vec4::from_slice(&v[c][g0..g0 + GROUP]));
+                let t = if slot.tinted {
+                    load(&gbuf.t)
+                } else {
+                    [Vec4::ONE; 3]
+                };
+                put_group(
+                    &mut gathered[nb - 1].points,
+                    lane,
+                    &load(&gbuf.p),
+                    &load(&gbuf.n),
+                    &t,
+                );
+                shaded += gid.iter().filter(|&&i| i != EMPTY).count();
+                continue;
+            }
             let id = gid[0];
-            let same = len == GROUP && id < FORWARD && gid.iter().all(|&i| i == id);
+            let same = len == GROUP && id < GBUFFER && gid.iter().all(|&i| i == id);
             if same {
                 let cache = &mut caches[way(id)];
                 cache.ensure(f, id);
@@ -534,7 +634,13 @@ pub(super) fn shade_tile(
                             } else {
                                 [Vec4::ONE; 3]
                             };
-                            let lane = open_group(gathered, &mut nb, cache, g0);
+                            let lane = open_group(
+                                gathered,
+                                &mut nb,
+                                cache.material_key,
+                                &cache.material,
+                                g0,
+                            );
                             put_group(&mut gathered[nb - 1].points, lane, &p, &nrm, &tint);
                             shaded += GROUP;
                             continue;
@@ -562,6 +668,10 @@ pub(super) fn shade_tile(
                 match id {
                     EMPTY => {}
                     FORWARD => color[k] = stored(Vec3::new(a.y, a.z, a.w)),
+                    GBUFFER.. => {
+                        shaded += 1;
+                        color[k] = stored(shade_gbuffer(f, gbuf, id, k));
+                    }
                     _ => {
                         shaded += 1;
                         color[k] = stored(caches[way(id)].shade(f, id, a));
@@ -619,12 +729,13 @@ fn put4(color: &mut [Vec3], k: usize, c: &[Vec4; 3]) {
 fn open_group(
     gathered: &mut Vec<Gathered>,
     nb: &mut usize,
-    cache: &ShadeCache,
+    key: (u32, u32),
+    material: &Material,
     start: usize,
 ) -> usize {
     if *nb > 0 {
         let g = &mut gathered[*nb - 1];
-        if g.groups == 1 && g.key == cache.material_key {
+        if g.groups == 1 && g.key == key {
             g.start[1] = start as u32;
             g.groups = 2;
             return GROUP;
@@ -636,8 +747,8 @@ fn open_group(
     let g = &mut gathered[*nb];
     g.start[0] = start as u32;
     g.groups = 1;
-    g.material = cache.material;
-    g.key = cache.material_key;
+    g.material = *material;
+    g.key = key;
     *nb += 1;
     0
 }
@@ -656,7 +767,7 @@ fn gather_lanes(
     za: &[Vec4],
     g0: usize,
 ) -> bool {
-    if gid.contains(&FORWARD) {
+    if gid.iter().any(|&i| (GBUFFER..EMPTY).contains(&i)) {
         return false;
     }
     // One division for the four lanes, before the loads of their triangles.
@@ -694,7 +805,7 @@ fn gather_lanes(
         }
     }
     let cache = &caches[way(gid[first])];
-    let lane = open_group(gathered, nb, cache, g0);
+    let lane = open_group(gathered, nb, cache.material_key, &cache.material, g0);
     let pts = &mut gathered[*nb - 1].points;
     let columns = |v: [Vec4; GROUP]| Mat4::from_cols(v[0], v[1], v[2], v[3]).transpose();
     let xyz = |m: Mat4| [m.x_axis, m.y_axis, m.z_axis];
