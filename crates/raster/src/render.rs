@@ -104,6 +104,29 @@ struct Grid {
 }
 
 impl Grid {
+    /// The tile column of sample column `k >= 0`.
+    #[inline]
+    fn tile_col(&self, k: i32) -> usize {
+        Self::div(k, self.tw)
+    }
+
+    /// The tile row of sample row `j >= 0`.
+    #[inline]
+    fn tile_row(&self, j: i32) -> usize {
+        Self::div(j, self.th)
+    }
+
+    /// `v / d` for `v >= 0`, `d > 0`: a shift for the usual power-of-two tiles (the four
+    /// divisions per triangle were a third of the binning).
+    #[inline]
+    fn div(v: i32, d: i32) -> usize {
+        if d & (d - 1) == 0 {
+            (v >> d.trailing_zeros()) as usize
+        } else {
+            (v / d) as usize
+        }
+    }
+
     fn tile(&self, tx: usize, ty: usize) -> Tile {
         let x0 = tx as i32 * self.tw;
         let y0 = ty as i32 * self.th;
@@ -915,8 +938,8 @@ fn sample_bounds(
 #[inline]
 fn bin(ch: &mut Chunk, grid: &Grid, b: (i32, i32, i32, i32), entry: u32) {
     let (k0, k1, j0, j1) = b;
-    let (tx0, tx1) = ((k0 / grid.tw) as usize, (k1 / grid.tw) as usize);
-    let (ty0, ty1) = ((j0 / grid.th) as usize, (j1 / grid.th) as usize);
+    let (tx0, tx1) = (grid.tile_col(k0), grid.tile_col(k1));
+    let (ty0, ty1) = (grid.tile_row(j0), grid.tile_row(j1));
     for ty in ty0..=ty1 {
         for tx in tx0..=tx1 {
             ch.bins[ty * grid.ntx + tx].push(entry);

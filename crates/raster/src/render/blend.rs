@@ -117,8 +117,8 @@ impl Blends {
         self.tris.par_sort_by(|a, b| b.w.total_cmp(&a.w));
         for (i, t) in self.tris.iter().enumerate() {
             let (k0, k1, j0, j1) = t.bounds;
-            let (tx0, tx1) = ((k0 / grid.tw) as usize, (k1 / grid.tw) as usize);
-            let (ty0, ty1) = ((j0 / grid.th) as usize, (j1 / grid.th) as usize);
+            let (tx0, tx1) = (grid.tile_col(k0), grid.tile_col(k1));
+            let (ty0, ty1) = (grid.tile_row(j0), grid.tile_row(j1));
             for ty in ty0..=ty1 {
                 for tx in tx0..=tx1 {
                     self.bins[ty * grid.ntx + tx].push(i as u32);
