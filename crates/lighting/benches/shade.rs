@@ -3,7 +3,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
-use illum_lighting::{Light, Lighting, Material, SpecularModel};
+use illum_lighting::{LANES, Light, Lighting, Material, PointBatch, SpecularModel};
 use std::hint::black_box;
 
 fn shade(c: &mut Criterion) {
@@ -28,6 +28,40 @@ fn shade(c: &mut Criterion) {
                 let mut sum = Vec3::ZERO;
                 for &n in &normals {
                     sum += lighting.shade(&material, black_box(n), n, Vec3::new(0.0, 0.0, 5.0));
+                }
+                sum
+            });
+        });
+        let batches: Vec<PointBatch> = normals
+            .chunks_exact(LANES)
+            .map(|ns| {
+                let mut b = PointBatch::default();
+                for (i, &n) in ns.iter().enumerate() {
+                    b.set(i, n, n, Vec3::ONE);
+                }
+                b
+            })
+            .collect();
+        c.bench_function(&format!("shade_batch_1024_points_one_light_{name}"), |b| {
+            b.iter(|| {
+                let mut sum = 0.0;
+                for points in &batches {
+                    let c = lighting.shade_batch(
+                        &material,
+                        black_box(points),
+                        Vec3::new(0.0, 0.0, 5.0),
+                    );
+                    sum += c[0][0] + c[1][7];
+                }
+                sum
+            });
+        });
+        c.bench_function(&format!("shade_batch_sse_1024_points_one_light_{name}"), |b| {
+            b.iter(|| {
+                let mut sum = 0.0;
+                for points in &batches {
+                    let c = lighting.shade_batch_sse(&material, black_box(points), Vec3::new(0.0, 0.0, 5.0));
+                    sum += c[0][0] + c[1][7];
                 }
                 sum
             });
