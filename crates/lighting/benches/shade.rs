@@ -56,16 +56,23 @@ fn shade(c: &mut Criterion) {
                 sum
             });
         });
-        c.bench_function(&format!("shade_batch_sse_1024_points_one_light_{name}"), |b| {
-            b.iter(|| {
-                let mut sum = 0.0;
-                for points in &batches {
-                    let c = lighting.shade_batch_sse(&material, black_box(points), Vec3::new(0.0, 0.0, 5.0));
-                    sum += c[0][0] + c[1][7];
-                }
-                sum
-            });
-        });
+        c.bench_function(
+            &format!("shade_batch_sse_1024_points_one_light_{name}"),
+            |b| {
+                b.iter(|| {
+                    let mut sum = 0.0;
+                    for points in &batches {
+                        let c = lighting.shade_batch_sse(
+                            &material,
+                            black_box(points),
+                            Vec3::new(0.0, 0.0, 5.0),
+                        );
+                        sum += c[0][0] + c[1][7];
+                    }
+                    sum
+                });
+            },
+        );
     }
 }
 

@@ -709,10 +709,19 @@ impl Renderer {
                         }
                         n += raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, false);
                         let t1 = Instant::now();
-                        n += shade_tile(&mut guard, &frame, &tile, &mut cache);
-                        if blends.is_empty() {
+                        if s == 1 && blends.is_empty() {
+                            let direct = shade::Direct {
+                                out: &mut *out,
+                                width,
+                                px0: tile.x0 as usize,
+                            };
+                            n += shade_tile(&mut guard, &frame, &tile, &mut cache, Some(direct));
+                            shade::background_of_empty(&guard, &tile, out, width, bg);
+                        } else if blends.is_empty() {
+                            n += shade_tile(&mut guard, &frame, &tile, &mut cache, None);
                             resolve_tile(&guard, &tile, out, width, s, bg);
                         } else {
+                            n += shade_tile(&mut guard, &frame, &tile, &mut cache, None);
                             n += blend::blend_tile(&mut guard, &frame, blends, &tile, t, bg);
                             blend::resolve_tile(&guard, &tile, out, width, s);
                         }

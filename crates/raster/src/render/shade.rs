@@ -567,6 +567,7 @@ pub(super) fn shade_tile(
     f: &Frame<'_, '_>,
     tile: &Tile,
     caches: &mut [ShadeCache; CACHE_WAYS],
+    direct: Option<Direct<'_>>,
 ) -> usize {
     let n = tile.len();
     let tw = tile.width();
@@ -579,9 +580,16 @@ pub(super) fn shade_tile(
         ..
     } = s;
     // Only covered samples are written and read: the buffer is not cleared between tiles.
-    if color.len() < n {
+    if direct.is_none() && color.len() < n {
         color.resize(n, Vec3::ZERO);
     }
+    let mut color = Sink {
+        color,
+        direct,
+        tw_shift: tw.is_power_of_two().then(|| tw.trailing_zeros()),
+        tw,
+    };
+    let color = &mut color;
     let mode = f.settings.shading;
     let batched = f.batch && mode == ShadingMode::Phong;
     let mut shaded = 0;
@@ -647,7 +655,7 @@ pub(super) fn shade_tile(
                         }
                         ShadingMode::Gouraud => {
                             let c = stored4(lerp3x4(&cache.c, b1, b2));
-                            put4(color, g0, &c);
+                            color.put4(g0, &c, gid);
                             shaded += GROUP;
                             continue;
                         }
@@ -667,14 +675,14 @@ pub(super) fn shade_tile(
                 let (id, a) = (ids[k], zpq[k]);
                 match id {
                     EMPTY => {}
-                    FORWARD => color[k] = stored(Vec3::new(a.y, a.z, a.w)),
+                    FORWARD => color.put(k, stored(Vec3::new(a.y, a.z, a.w))),
                     GBUFFER.. => {
                         shaded += 1;
-                        color[k] = stored(shade_gbuffer(f, gbuf, id, k));
+                        color.put(k, stored(shade_gbuffer(f, gbuf, id, k)));
                     }
                     _ => {
                         shaded += 1;
-                        color[k] = stored(caches[way(id)].shade(f, id, a));
+                        color.put(k, stored(caches[way(id)].shade(f, id, a)));
                     }
                 }
             }
@@ -702,22 +710,103 @@ pub(super) fn shade_tile(
                     .map(|v| Vec4::from_slice(&v[lane..lane + GROUP])),
             );
             let start = start as usize;
-            let len = GROUP.min(n - start);
-            for (i, &id) in ids[start..start + len].iter().enumerate() {
-                if id < FORWARD {
-                    color[start + i] = Vec3::new(c[0][i], c[1][i], c[2][i]);
-                }
-            }
+            color.put4(start, &c, &ids[start..start + GROUP]);
         }
     }
     shaded
 }
 
-/// Stores the four colours `c` (channel lanes) at samples `k..k + 4`.
-#[inline]
-fn put4(color: &mut [Vec3], k: usize, c: &[Vec4; 3]) {
-    for (i, o) in color[k..k + GROUP].iter_mut().enumerate() {
-        *o = Vec3::new(c[0][i], c[1][i], c[2][i]);
+/// With one sample per pixel and nothing blended, the resolve is a copy: pass 2 then writes
+/// each colour straight into the tile's band of the framebuffer (alpha 1), and
+/// [`background_of_empty`] fills the rest.
+pub(super) struct Direct<'o> {
+    /// The band of rows of the tile's row of tiles.
+    pub out: &'o mut [[f32; 4]],
+    pub width: usize,
+    /// The tile's first column.
+    pub px0: usize,
+}
+
+/// Where pass 2 puts a sample's colour: the tile's colour buffer, or the framebuffer.
+struct Sink<'a, 'o> {
+    color: &'a mut Vec<Vec3>,
+    direct: Option<Direct<'o>>,
+    tw: usize,
+    /// `log2(tw)` when the tile width is a power of two (sample index to row by a shift).
+    tw_shift: Option<u32>,
+}
+
+impl Sink<'_, '_> {
+    /// The framebuffer index of sample `k` of the tile.
+    #[inline]
+    fn pixel(&self, d: &Direct<'_>, k: usize) -> usize {
+        let (row, col) = match self.tw_shift {
+            Some(s) => (k >> s, k & (self.tw - 1)),
+            None => (k / self.tw, k % self.tw),
+        };
+        row * d.width + d.px0 + col
+    }
+
+    #[inline]
+    fn put(&mut self, k: usize, c: Vec3) {
+        match &self.direct {
+            Some(d) => {
+                let i = self.pixel(d, k);
+                if let Some(d) = &mut self.direct {
+                    d.out[i] = [c.x, c.y, c.z, 1.0];
+                }
+            }
+            None => self.color[k] = c,
+        }
+    }
+
+    /// Stores the four colours `c` (channel lanes) of samples `k..k + 4` (one row) where
+    /// `ids` shows a shaded sample.
+    #[inline]
+    fn put4(&mut self, k: usize, c: &[Vec4; 3], ids: &[u32]) {
+        match &self.direct {
+            Some(d) => {
+                let i = self.pixel(d, k);
+                let px = Mat4::from_cols(c[0], c[1], c[2], Vec4::ONE).transpose();
+                if let Some(d) = &mut self.direct {
+                    let out = &mut d.out[i..i + GROUP];
+                    for (lane, (o, &id)) in out.iter_mut().zip(ids).enumerate() {
+                        if id < FORWARD {
+                            *o = px.col(lane).to_array();
+                        }
+                    }
+                }
+            }
+            None => {
+                for (lane, (o, &id)) in self.color[k..k + GROUP].iter_mut().zip(ids).enumerate() {
+                    if id < FORWARD {
+                        *o = Vec3::new(c[0][lane], c[1][lane], c[2][lane]);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The rest of [`Direct`]'s resolve: the background, alpha 0, at every empty sample.
+pub(super) fn background_of_empty(
+    s: &TileScratch,
+    tile: &Tile,
+    out: &mut [[f32; 4]],
+    width: usize,
+    bg: Vec3,
+) {
+    let tw = tile.width();
+    let px0 = tile.x0 as usize;
+    let rows = (tile.y1 - tile.y0) as usize;
+    for py in 0..rows {
+        let src = &s.ids[py * tw..][..tw];
+        let dst = &mut out[py * width + px0..][..tw];
+        for (d, &id) in dst.iter_mut().zip(src) {
+            if id == EMPTY {
+                *d = [bg.x, bg.y, bg.z, 0.0];
+            }
+        }
     }
 }
 
