@@ -99,7 +99,51 @@ impl Viewport {
     /// `clip = VP (p, 1)`; one function so that a vertex transformed twice is bit-identical.
     #[inline]
     pub fn transform(vp: &Mat4, p: Vec3) -> Vec4 {
-        vp.mul_vec4(p.extend(1.0))
+        // `((X x + Y y) + Z z) + W`, spelled out (glam's `mul_vec4` on SSE2, with `W 1 = W`)
+        // so that `screen4` can take the same operations lane by lane on every target.
+        vp.x_axis * p.x + vp.y_axis * p.y + vp.z_axis * p.z + vp.w_axis
+    }
+
+    /// [`Viewport::screen`] of [`Viewport::transform`] for four points at once, channel by
+    /// channel: the same IEEE operations in the same order, so the same bits.
+    #[inline]
+    pub fn screen4(&self, vp: &Mat4, p: &[Vec3; 4]) -> [ScreenVert; 4] {
+        let lanes = |c: usize| Vec4::new(p[0][c], p[1][c], p[2][c], p[3][c]);
+        let (x, y, z) = (lanes(0), lanes(1), lanes(2));
+        let m = vp.transpose();
+        // Row r of `vp` is column r of its transpose: clip_r = ((m_r0 x + m_r1 y) + m_r2 z) + m_r3.
+        let row = |r: Vec4| {
+            Vec4::splat(r.x) * x + Vec4::splat(r.y) * y + Vec4::splat(r.z) * z + Vec4::splat(r.w)
+        };
+        let (cx, cy, cz, cw) = (row(m.x_axis), row(m.y_axis), row(m.z_axis), row(m.w_axis));
+        let q = Vec4::ONE / cw;
+        let fx = (cx * q + Vec4::ONE) * self.sx;
+        let fy = (Vec4::ONE - cy * q) * self.sy;
+        let zw = (cz * q) * 0.5 + Vec4::splat(0.5);
+        let limit = Vec4::splat(LIMIT);
+        // As `screen`: inside near and far, `w > 0`, within the limit, finite depth (every
+        // comparison is false for NaN).
+        let ok = cz.cmpge(-cw)
+            & cz.cmple(cw)
+            & cw.cmpgt(Vec4::ZERO)
+            & fx.abs().cmple(limit)
+            & fy.abs().cmple(limit)
+            & zw.is_finite_mask();
+        let ok = ok.bitmask();
+        let (fx, fy, zw, q) = (fx.to_array(), fy.to_array(), zw.to_array(), q.to_array());
+        let lane = |i: usize| {
+            if ok & (1 << i) == 0 {
+                ScreenVert::CLIP
+            } else {
+                ScreenVert {
+                    x: round(fx[i]),
+                    y: round(fy[i]),
+                    z: zw[i],
+                    q: q[i],
+                }
+            }
+        };
+        [lane(0), lane(1), lane(2), lane(3)]
     }
 
     /// Window coordinates of a clip-space point: `x_w = (x / w + 1) / 2 * width`,
@@ -208,6 +252,58 @@ fn round(v: f32) -> i32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn screen4_is_screen_lane_by_lane() {
+        let view = Viewport::new(640, 360);
+        let vp = crate::Camera {
+            eye: Vec3::new(0.3, 0.4, 3.0),
+            target: Vec3::ZERO,
+            ..crate::Camera::default()
+        }
+        .view_projection(16.0 / 9.0);
+        // A pseudo-random cloud around the view, with points behind the eye, past the far
+        // plane, at the eye, far outside the guard band and not finite.
+        let mut state = 0x2545_F491_u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state as f32 / u32::MAX as f32 * 8.0 - 4.0
+        };
+        let mut points: Vec<Vec3> = (0..4000)
+            .map(|_| Vec3::new(next(), next(), next() * 20.0))
+            .collect();
+        points.extend([
+            Vec3::new(0.3, 0.4, 3.0),
+            Vec3::splat(f32::NAN),
+            Vec3::new(f32::INFINITY, 0.0, 0.0),
+            Vec3::new(1e30, 1e30, 0.0),
+            Vec3::new(0.0, 0.0, 1e-30),
+            Vec3::new(0.0, 0.0, -49.0),
+            Vec3::new(0.0, 0.0, -60.0),
+            Vec3::new(0.0, 0.0, 2.9),
+        ]);
+        let mut clipped = 0;
+        for four in points.chunks_exact(4) {
+            let four: [Vec3; 4] = four.try_into().unwrap();
+            let got = view.screen4(&vp, &four);
+            for (g, &p) in got.iter().zip(&four) {
+                let want = view.screen(Viewport::transform(&vp, p));
+                assert_eq!(
+                    (g.x, g.y, g.z.to_bits(), g.q.to_bits()),
+                    (want.x, want.y, want.z.to_bits(), want.q.to_bits()),
+                    "{p}"
+                );
+                clipped += usize::from(want.needs_clip());
+            }
+        }
+        assert!(
+            clipped > 100 && clipped < 3900,
+            "{clipped} of {}",
+            points.len()
+        );
+    }
 
     #[test]
     fn round_is_floor_of_half_up() {

@@ -76,6 +76,23 @@ mod raster;
 mod render;
 mod texture;
 
+/// `[f(a), f(b), f(c)]`, spelled out: in the big functions of the hot paths `array::map` is
+/// compiled to a call (measured: the vertex stage took twice as long with it).
+#[allow(clippy::inline_always)]
+#[inline(always)]
+pub(crate) fn map3<T, U>(v: [T; 3], f: impl Fn(T) -> U) -> [U; 3] {
+    let [a, b, c] = v;
+    [f(a), f(b), f(c)]
+}
+
+/// [`map3`] for four values.
+#[allow(clippy::inline_always)]
+#[inline(always)]
+pub(crate) fn map4<T, U>(v: [T; 4], f: impl Fn(T) -> U) -> [U; 4] {
+    let [a, b, c, d] = v;
+    [f(a), f(b), f(c), f(d)]
+}
+
 use glam::Vec3;
 use illum_lighting::{Incidence, Material};
 

@@ -318,7 +318,7 @@ pub(crate) fn raster_triangle_with(
         let mut covered = 0;
         for j in j0..j1 {
             let r = j - j0;
-            let f = edges.map(|e| e.f0 + r * e.fy);
+            let f = crate::map3(edges, |e| e.f0 + r * e.fy);
             let row = (j - tile.y0) as usize * w;
             let row_origin = origin + dady * ((j as f32 + 0.5) - ay);
             for k in k0..k1 {

@@ -447,7 +447,13 @@ impl Renderer {
             out.par_chunks_mut(VERTEX_CHUNK)
                 .zip(mesh.positions.par_chunks(VERTEX_CHUNK))
                 .for_each(|(out, pos)| {
-                    for (o, &p) in out.iter_mut().zip(pos) {
+                    let mut out4 = out.chunks_exact_mut(4);
+                    let mut pos4 = pos.chunks_exact(4);
+                    for (o, p) in (&mut out4).zip(&mut pos4) {
+                        let p: &[Vec3; 4] = p.try_into().expect("chunks of four");
+                        o.copy_from_slice(&view.screen4(&vp, p));
+                    }
+                    for (o, &p) in out4.into_remainder().iter_mut().zip(pos4.remainder()) {
                         *o = view.screen(Viewport::transform(&vp, p));
                     }
                 });
@@ -1032,7 +1038,7 @@ fn setup_triangles(
             let mat = mesh.face_materials[source_face[t] as usize] as usize;
             o.get(mat).is_some_and(Option::is_some)
         });
-        let [a, b, c] = tri.map(|i| verts[i as usize]);
+        let [a, b, c] = crate::map3(tri, |i| verts[i as usize]);
         if a.needs_clip() || b.needs_clip() || c.needs_clip() {
             if clip_triangle(ch, f, mesh, tri, id, blended) {
                 mark_used(f, info.vert_base, tri);
@@ -1472,7 +1478,7 @@ fn raster_tile(
                         continue;
                     }
                     let tri = triangles[(e - info.prim_base) as usize];
-                    let [a, b, c] = tri.map(|i| f.verts[info.vert_base + i as usize]);
+                    let [a, b, c] = crate::map3(tri, |i| f.verts[info.vert_base + i as usize]);
                     let v = if perspective {
                         [
                             SetupVert {
@@ -1554,7 +1560,7 @@ fn small(v: &[SetupVert; 3]) -> bool {
     let extent =
         |c: [i32; 3]| i64::from(c[0].max(c[1]).max(c[2])) - i64::from(c[0].min(c[1]).min(c[2]));
     let limit = i64::from(FORWARD_EXTENT) * crate::clip::SUB;
-    extent(v.map(|p| p.x)) <= limit && extent(v.map(|p| p.y)) <= limit
+    extent(crate::map3(*v, |p| p.x)) <= limit && extent(crate::map3(*v, |p| p.y)) <= limit
 }
 
 fn polygon_into_tile(

@@ -19,7 +19,7 @@ use crate::texture::UvSetup;
 
 use super::{Frame, tinted};
 use crate::raster::{EMPTY, FORWARD, GBUFFER, GBuffer, Tile, TileScratch};
-use crate::{Primitives, ShadingMode};
+use crate::{Primitives, ShadingMode, map3, map4};
 
 /// The source triangle of the last deferred sample, fetched once for the samples that follow.
 // Independent flags of one entry, each tested on its own in the hot loop.
@@ -88,11 +88,11 @@ impl ShadeCache {
             }
             ShadingMode::Gouraud => self.c = corner_colors(f, info, t, tri),
             ShadingMode::Phong => {
-                self.p = edges(tri.map(|v| mesh.positions[v as usize].into()));
-                self.n = edges(tri.map(|v| mesh.normals[v as usize].into()));
+                self.p = edges(map3(tri, |v| mesh.positions[v as usize].into()));
+                self.n = edges(map3(tri, |v| mesh.normals[v as usize].into()));
                 self.tinted = mesh.colors.is_some();
                 if let Some(colors) = mesh.colors {
-                    self.c = edges(tri.map(|v| colors[v as usize].into()));
+                    self.c = edges(map3(tri, |v| colors[v as usize].into()));
                 }
                 let index = match info.uniform {
                     Some(index) => index,
@@ -315,7 +315,7 @@ pub(super) fn corner_colors(
     edges(
         match info.corner_base {
             Some(base) => f.corner_colors[base + t],
-            None => tri.map(|v| f.vert_colors[info.vert_base + v as usize]),
+            None => map3(tri, |v| f.vert_colors[info.vert_base + v as usize]),
         }
         .map(Vec3A::from),
     )
@@ -352,11 +352,11 @@ impl ForwardPhong {
             None => mesh.face_materials[face as usize],
         };
         Self {
-            p: edges(tri.map(|v| mesh.positions[v as usize].into())),
-            n: edges(tri.map(|v| mesh.normals[v as usize].into())),
+            p: edges(map3(tri, |v| mesh.positions[v as usize].into())),
+            n: edges(map3(tri, |v| mesh.normals[v as usize].into())),
             c: mesh
                 .colors
-                .map(|c| edges(tri.map(|v| c[v as usize].into()))),
+                .map(|c| edges(map3(tri, |v| c[v as usize].into()))),
             id: GBUFFER + info.slot_base + index,
         }
     }
@@ -533,7 +533,7 @@ fn stored(c: Vec3) -> Vec3 {
 fn stored4(c: [Vec4; 3]) -> [Vec4; 3] {
     let finite = c[0].is_finite_mask() & c[1].is_finite_mask() & c[2].is_finite_mask();
     let cap = Vec4::splat(super::MAX_RADIANCE);
-    c.map(|v| Vec4::select(finite, v.clamp(-cap, cap), Vec4::ZERO))
+    map3(c, |v| Vec4::select(finite, v.clamp(-cap, cap), Vec4::ZERO))
 }
 
 /// The barycentrics `(b1, b2)` of four samples from their `(z, b1/w, b2/w, 1/w)`, as
@@ -548,7 +548,9 @@ fn weights4(a: &[Vec4]) -> (Vec4, Vec4) {
 /// [`lerp3`] at four samples, per component: `v = v0 + b1 (v1 - v0) + b2 (v2 - v0)`.
 #[inline]
 fn lerp3x4(e: &[Vec3A; 3], b1: Vec4, b2: Vec4) -> [Vec4; 3] {
-    [0, 1, 2].map(|c| Vec4::splat(e[0][c]) + Vec4::splat(e[1][c]) * b1 + Vec4::splat(e[2][c]) * b2)
+    map3([0, 1, 2], |c| {
+        Vec4::splat(e[0][c]) + Vec4::splat(e[1][c]) * b1 + Vec4::splat(e[2][c]) * b2
+    })
 }
 
 /// Pass 2 of one tile: the colour of each visible sample into `s.color`, each shaded once.
@@ -609,8 +611,9 @@ pub(super) fn shade_tile(
             {
                 let slot = &f.slots[slot];
                 let lane = open_group(gathered, &mut nb, slot.key, &slot.material, g0);
-                let load =
-                    |v: &[Vec<f32>; 3]| [0, 1, 2].map(|c| Vec4::from_slice(&v[c][g0..g0 + GROUP]));
+                let load = |v: &[Vec<f32>; 3]| {
+                    map3([0, 1, 2], |c| Vec4::from_slice(&v[c][g0..g0 + GROUP]))
+                };
                 let t = if slot.tinted {
                     load(&gbuf.t)
                 } else {
@@ -704,11 +707,9 @@ pub(super) fn shade_tile(
         let colors = lighting.shade_batch(&g.material, &g.points, eye);
         for (grp, &start) in g.start[..g.groups].iter().enumerate() {
             let lane = grp * GROUP;
-            let c = stored4(
-                colors
-                    .each_ref()
-                    .map(|v| Vec4::from_slice(&v[lane..lane + GROUP])),
-            );
+            let c = stored4(map3([0, 1, 2], |c| {
+                Vec4::from_slice(&colors[c][lane..lane + GROUP])
+            }));
             let start = start as usize;
             color.put4(start, &c, &ids[start..start + GROUP]);
         }
@@ -898,11 +899,11 @@ fn gather_lanes(
     let pts = &mut gathered[*nb - 1].points;
     let columns = |v: [Vec4; GROUP]| Mat4::from_cols(v[0], v[1], v[2], v[3]).transpose();
     let xyz = |m: Mat4| [m.x_axis, m.y_axis, m.z_axis];
-    let p = xyz(columns(lanes.map(|l| l.0.extend(0.0))));
-    let n = xyz(columns(lanes.map(|l| l.1.extend(0.0))));
+    let p = xyz(columns(map4(lanes, |l| l.0.extend(0.0))));
+    let n = xyz(columns(map4(lanes, |l| l.1.extend(0.0))));
     // Untinted lanes have t = 1 (what `point_at` returns): no transpose for them.
     let t = if tinted {
-        xyz(columns(lanes.map(|l| l.2.extend(0.0))))
+        xyz(columns(map4(lanes, |l| l.2.extend(0.0))))
     } else {
         [Vec4::ONE; 3]
     };
