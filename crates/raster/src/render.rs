@@ -950,11 +950,18 @@ fn sample_bounds(
     (k0 <= k1 && j0 <= j1).then_some((k0, k1, j0, j1))
 }
 
-#[inline]
+/// Appends `entry` to the bin of every tile that the sample bounds `b` overlap.
+#[allow(clippy::inline_always)]
+#[inline(always)]
 fn bin(ch: &mut Chunk, grid: &Grid, b: (i32, i32, i32, i32), entry: u32) {
     let (k0, k1, j0, j1) = b;
     let (tx0, tx1) = (grid.tile_col(k0), grid.tile_col(k1));
     let (ty0, ty1) = (grid.tile_row(j0), grid.tile_row(j1));
+    if tx0 == tx1 && ty0 == ty1 {
+        // Most triangles of a fine mesh: one tile, without the loops.
+        ch.bins[ty0 * grid.ntx + tx0].push(entry);
+        return;
+    }
     for ty in ty0..=ty1 {
         for tx in tx0..=tx1 {
             ch.bins[ty * grid.ntx + tx].push(entry);

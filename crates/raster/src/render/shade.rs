@@ -629,6 +629,12 @@ pub(super) fn shade_tile(
                 shaded += gid.iter().filter(|&&i| i != EMPTY).count();
                 continue;
             }
+            // Shaded forward in pass 1 (untextured Gouraud): the colours are in `zpq.yzw`.
+            if len == GROUP && gid.iter().all(|&i| i == FORWARD) {
+                let t = Mat4::from_cols(zpq[g0], zpq[g0 + 1], zpq[g0 + 2], zpq[g0 + 3]).transpose();
+                color.put4(g0, &stored4([t.y_axis, t.z_axis, t.w_axis]), gid);
+                continue;
+            }
             let id = gid[0];
             let same = len == GROUP && id < GBUFFER && gid.iter().all(|&i| i == id);
             if same {
@@ -762,7 +768,7 @@ impl Sink<'_, '_> {
     }
 
     /// Stores the four colours `c` (channel lanes) of samples `k..k + 4` (one row) where
-    /// `ids` shows a shaded sample.
+    /// `ids` shows a covered sample.
     #[inline]
     fn put4(&mut self, k: usize, c: &[Vec4; 3], ids: &[u32]) {
         match &self.direct {
@@ -772,7 +778,7 @@ impl Sink<'_, '_> {
                 if let Some(d) = &mut self.direct {
                     let out = &mut d.out[i..i + GROUP];
                     for (lane, (o, &id)) in out.iter_mut().zip(ids).enumerate() {
-                        if id < FORWARD {
+                        if id != EMPTY {
                             *o = px.col(lane).to_array();
                         }
                     }
@@ -780,7 +786,7 @@ impl Sink<'_, '_> {
             }
             None => {
                 for (lane, (o, &id)) in self.color[k..k + GROUP].iter_mut().zip(ids).enumerate() {
-                    if id < FORWARD {
+                    if id != EMPTY {
                         *o = Vec3::new(c[0][lane], c[1][lane], c[2][lane]);
                     }
                 }
