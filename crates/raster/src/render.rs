@@ -694,51 +694,70 @@ impl Renderer {
                 .resize(width * settings.height as usize, [0.0; 4]);
             let bg = settings.background;
             let blends = &self.blends;
-            self.frame
-                .pixels
-                .par_chunks_mut(width * grid.th_px)
-                .enumerate()
-                .with_max_len(1)
-                .for_each(|(ty, out)| {
-                    let mut guard = lock(scratch);
-                    let mut cache: [ShadeCache; CACHE_WAYS] = Default::default();
-                    let mut n = 0;
-                    let (mut r_ns, mut s_ns) = (0u64, 0u64);
-                    for tx in 0..grid.ntx {
-                        let tile = grid.tile(tx, ty);
-                        let t0 = Instant::now();
+            // Bands of tile rows, the costliest first, handed to whichever thread is free (a
+            // band in rayon's halving order could start last and leave the other thread idle
+            // for most of its time). The image does not depend on the order.
+            let cost = |ty: usize| {
+                (0..grid.ntx)
+                    .map(|tx| {
                         let t = ty * grid.ntx + tx;
-                        if blends.is_empty() && chunks.iter().all(|ch| ch.bins[t].is_empty()) {
-                            // Nothing binned: the resolve of an empty tile, without the passes.
-                            background_tile(&tile, out, width, s, bg);
-                            continue;
-                        }
-                        n += raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, false);
-                        let t1 = Instant::now();
-                        if s == 1 && blends.is_empty() {
-                            let direct = shade::Direct {
-                                out: &mut *out,
-                                width,
-                                px0: tile.x0 as usize,
-                            };
-                            n += shade_tile(&mut guard, &frame, &tile, &mut cache, Some(direct));
-                            shade::background_of_empty(&guard, &tile, out, width, bg);
-                        } else if blends.is_empty() {
-                            n += shade_tile(&mut guard, &frame, &tile, &mut cache, None);
-                            resolve_tile(&guard, &tile, out, width, s, bg);
+                        let entries: usize = chunks.iter().map(|ch| ch.bins[t].len()).sum();
+                        if entries == 0 {
+                            0
                         } else {
-                            n += shade_tile(&mut guard, &frame, &tile, &mut cache, None);
-                            n += blend::blend_tile(&mut guard, &frame, blends, &tile, t, bg);
-                            blend::resolve_tile(&guard, &tile, out, width, s);
+                            entries + grid.tile(tx, ty).len() / 8
                         }
-                        let t2 = Instant::now();
-                        r_ns += (t1 - t0).as_nanos() as u64;
-                        s_ns += (t2 - t1).as_nanos() as u64;
+                    })
+                    .sum::<usize>()
+            };
+            let mut bands: Vec<(usize, usize, &mut [[f32; 4]])> = self
+                .frame
+                .pixels
+                .chunks_mut(width * grid.th_px)
+                .enumerate()
+                .map(|(ty, out)| (cost(ty), ty, out))
+                .collect();
+            bands.sort_unstable_by_key(|&(c, ty, _)| (std::cmp::Reverse(c), ty));
+            bands.into_iter().par_bridge().for_each(|(_, ty, out)| {
+                let mut guard = lock(scratch);
+                let mut cache: [ShadeCache; CACHE_WAYS] = Default::default();
+                let mut n = 0;
+                let (mut r_ns, mut s_ns) = (0u64, 0u64);
+                for tx in 0..grid.ntx {
+                    let tile = grid.tile(tx, ty);
+                    let t0 = Instant::now();
+                    let t = ty * grid.ntx + tx;
+                    if blends.is_empty() && chunks.iter().all(|ch| ch.bins[t].is_empty()) {
+                        // Nothing binned: the resolve of an empty tile, without the passes.
+                        background_tile(&tile, out, width, s, bg);
+                        continue;
                     }
-                    shaded.fetch_add(n, Ordering::Relaxed);
-                    raster_ns.fetch_add(r_ns, Ordering::Relaxed);
-                    shade_ns.fetch_add(s_ns, Ordering::Relaxed);
-                });
+                    n += raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, false);
+                    let t1 = Instant::now();
+                    if s == 1 && blends.is_empty() {
+                        let direct = shade::Direct {
+                            out: &mut *out,
+                            width,
+                            px0: tile.x0 as usize,
+                        };
+                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, Some(direct));
+                        shade::background_of_empty(&guard, &tile, out, width, bg);
+                    } else if blends.is_empty() {
+                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, None);
+                        resolve_tile(&guard, &tile, out, width, s, bg);
+                    } else {
+                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, None);
+                        n += blend::blend_tile(&mut guard, &frame, blends, &tile, t, bg);
+                        blend::resolve_tile(&guard, &tile, out, width, s);
+                    }
+                    let t2 = Instant::now();
+                    r_ns += (t1 - t0).as_nanos() as u64;
+                    s_ns += (t2 - t1).as_nanos() as u64;
+                }
+                shaded.fetch_add(n, Ordering::Relaxed);
+                raster_ns.fetch_add(r_ns, Ordering::Relaxed);
+                shade_ns.fetch_add(s_ns, Ordering::Relaxed);
+            });
         }
         // Every write path (spans, polygons, resolve) replaces non-finite colours: check it.
         debug_assert!(
