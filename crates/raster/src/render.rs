@@ -207,7 +207,8 @@ struct Frame<'a, 'm> {
     slots: &'a [Slot],
 }
 
-/// Reusable renderer: keeps its buffers across frames (no allocation per frame once warm).
+/// Reusable renderer: keeps its buffers across frames (once warm, a frame allocates only the
+/// short list of its bands of tiles).
 ///
 /// Parallel stages run on the current rayon pool; the image does not depend on the number of
 /// threads or on the tile size.
