@@ -683,6 +683,22 @@ fn flat_polygons_one_colour_each() {
 }
 
 /// Every light visible: the visibility hook's sample-by-sample path.
+/// The pixels of `geo` rendered with `surface`, which (texture-less) sends every triangle down
+/// the deferred path of pass 2.
+fn deferred_pixels(
+    r: &mut Renderer,
+    camera: &Camera,
+    lighting: &Lighting,
+    geo: &Geo,
+    surface: illum_raster::Surface<'_>,
+    s: &Settings,
+) -> Vec<[f32; 4]> {
+    r.render_textured(camera, lighting, &[geo.mesh()], &[Some(surface)], s, None)
+        .unwrap()
+        .pixels()
+        .to_vec()
+}
+
 struct AllVisible;
 
 impl Visibility for AllVisible {
@@ -778,18 +794,7 @@ fn grouped_batched_and_sample_by_sample_shading_agree_to_the_bit() {
                 .pixels()
                 .to_vec();
             assert_eq!(r.stats().samples_shaded, shaded);
-            let deferred = r
-                .render_textured(
-                    &camera,
-                    &lighting,
-                    &[mesh.mesh()],
-                    &[Some(surface)],
-                    &s,
-                    None,
-                )
-                .unwrap()
-                .pixels()
-                .to_vec();
+            let deferred = deferred_pixels(&mut r, &camera, &lighting, mesh, surface, &s);
             assert_eq!(r.stats().samples_shaded, shaded);
             assert!(
                 shaded > (w * h) as usize / 3,
@@ -859,18 +864,7 @@ fn forward_and_deferred_gouraud_agree_to_the_bit() {
             .pixels()
             .to_vec();
         let shaded = r.stats().samples_shaded;
-        let deferred = r
-            .render_textured(
-                &camera,
-                &lighting,
-                &[geo.mesh()],
-                &[Some(surface)],
-                &s,
-                None,
-            )
-            .unwrap()
-            .pixels()
-            .to_vec();
+        let deferred = deferred_pixels(&mut r, &camera, &lighting, &geo, surface, &s);
         // The sphere is convex and culled: no overdraw, so forward shades each sample once too.
         assert_eq!(r.stats().samples_shaded, shaded);
         assert!(shaded > (w * h * samples * samples) as usize / 3);
