@@ -4,7 +4,9 @@
 //! the source triangle's vertex data when the sample's primitive id changes,
 //! [`ShadeCache::weights`] turns the stored `(b1/w, b2/w, 1/w)` into barycentrics, and
 //! [`shade_tile`] interpolates the attributes and evaluates the model (Phong: eight samples at
-//! a time through [`Lighting::shade_batch`]).
+//! a time through [`Lighting::shade_batch`]). Small untextured Phong triangles interpolate
+//! their points already in pass 1 ([`ForwardPhong`], into the tile's [`GBuffer`]); pass 2
+//! reads those with the same bits as its own interpolation would give.
 //!
 //! Texture lookups plug in here: `uv = b0 uv0 + b1 uv1 + b2 uv2` from the source triangle's
 //! vertices (fetched in [`ShadeCache::load`] next to the normals), with the screen-space
@@ -553,7 +555,8 @@ fn lerp3x4(e: &[Vec3A; 3], b1: Vec4, b2: Vec4) -> [Vec4; 3] {
     })
 }
 
-/// Pass 2 of one tile: the colour of each visible sample into `s.color`, each shaded once.
+/// Pass 2 of one tile: the colour of each visible sample into `s.color` (or, with `direct`,
+/// into its pixel of the framebuffer), each shaded once.
 /// Returns the number of samples shaded.
 ///
 /// The tile is walked in groups of four neighbouring samples of a row. A group whose samples
