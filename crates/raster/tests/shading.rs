@@ -816,6 +816,108 @@ fn grouped_batched_and_sample_by_sample_shading_agree_to_the_bit() {
     }
 }
 
+/// Two meshes, one forward (plain) and one deferred (with a texture-less surface), overlapping
+/// on screen: groups mix G-buffer ids of several material slots with primitive ids, and must
+/// give the same bits as both meshes deferred.
+#[test]
+fn forward_and_deferred_meshes_mix_to_the_bit() {
+    let red = Material::new(
+        Vec3::splat(0.2),
+        Vec3::new(0.8, 0.2, 0.1),
+        Vec3::splat(0.4),
+        30.0,
+    );
+    let blue = Material::new(
+        Vec3::splat(0.1),
+        Vec3::new(0.1, 0.3, 0.9),
+        Vec3::splat(0.6),
+        9.0,
+    );
+    let mut a = uv_sphere(48, red);
+    a.materials.push(blue);
+    for (t, m) in a.face_materials.iter_mut().enumerate() {
+        *m = u32::from(t % 5 == 0);
+    }
+    let mut b = uv_sphere(40, blue);
+    for p in &mut b.positions {
+        *p = *p * 0.8 + Vec3::new(0.7, 0.3, 0.2);
+    }
+    for c in &mut b.face_centroids {
+        *c = *c * 0.8 + Vec3::new(0.7, 0.3, 0.2);
+    }
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.2),
+        lights: vec![Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE)],
+        specular: SpecularModel::Blinn,
+    };
+    let camera = Camera {
+        eye: Vec3::new(0.4, 0.2, 3.2),
+        target: Vec3::new(0.3, 0.1, 0.0),
+        ..Camera::default()
+    };
+    let (none1, none2) = ([None], [None, None]);
+    let (cut1, cut2) = ([0.0], [0.0, 0.0]);
+    let surface = |textures, alpha_cutoff| illum_raster::Surface {
+        uvs: &[],
+        textures,
+        alpha_cutoff,
+        ..illum_raster::Surface::default()
+    };
+    for (w, h, samples) in [(96, 72, 1), (61, 47, 2)] {
+        let s = Settings {
+            width: w,
+            height: h,
+            samples,
+            shading: ShadingMode::Phong,
+            cull_backfaces: true,
+            ..Settings::default()
+        };
+        let mut r = Renderer::new();
+        // The forward mesh second, so that its samples' ids start past the first's slots.
+        let meshes = [b.mesh(), a.mesh()];
+        let mixed = r
+            .render_textured(
+                &camera,
+                &lighting,
+                &meshes,
+                &[Some(surface(&none1, &cut1)), None],
+                &s,
+                None,
+            )
+            .unwrap()
+            .pixels()
+            .to_vec();
+        let shaded = r.stats().samples_shaded;
+        let deferred = r
+            .render_textured(
+                &camera,
+                &lighting,
+                &meshes,
+                &[Some(surface(&none1, &cut1)), Some(surface(&none2, &cut2))],
+                &s,
+                None,
+            )
+            .unwrap()
+            .pixels()
+            .to_vec();
+        assert_eq!(r.stats().samples_shaded, shaded);
+        assert!(
+            shaded > (w * h * samples * samples) as usize / 3,
+            "{shaded}"
+        );
+        let mut both = 0;
+        for (i, (x, y)) in mixed.iter().zip(&deferred).enumerate() {
+            assert_eq!(
+                x.map(f32::to_bits),
+                y.map(f32::to_bits),
+                "{w}x{h}x{samples} pixel {i}: {x:?} vs {y:?}"
+            );
+            both += usize::from(x[3] > 0.0);
+        }
+        assert!(both > 0);
+    }
+}
+
 /// Untextured Gouraud is shaded forward in pass 1; with a (texture-less) surface it takes the
 /// deferred path of pass 2. Both must give the same bits.
 #[test]
