@@ -107,24 +107,13 @@ impl Grid {
     /// The tile column of sample column `k >= 0`.
     #[inline]
     fn tile_col(&self, k: i32) -> usize {
-        Self::div(k, self.tw)
+        div(k as usize, self.tw as usize)
     }
 
     /// The tile row of sample row `j >= 0`.
     #[inline]
     fn tile_row(&self, j: i32) -> usize {
-        Self::div(j, self.th)
-    }
-
-    /// `v / d` for `v >= 0`, `d > 0`: a shift for the usual power-of-two tiles (the four
-    /// divisions per triangle were a third of the binning).
-    #[inline]
-    fn div(v: i32, d: i32) -> usize {
-        if d & (d - 1) == 0 {
-            (v >> d.trailing_zeros()) as usize
-        } else {
-            (v / d) as usize
-        }
+        div(j as usize, self.th as usize)
     }
 
     fn tile(&self, tx: usize, ty: usize) -> Tile {
@@ -136,6 +125,17 @@ impl Grid {
             x1: (x0 + self.tw).min(self.ws),
             y1: (y0 + self.th).min(self.hs),
         }
+    }
+}
+
+/// `v / d` for `d > 0`: a shift for the usual power-of-two tile sizes (the four divisions per
+/// triangle were a third of the binning; pass 2 splits sample indices into rows the same way).
+#[inline]
+fn div(v: usize, d: usize) -> usize {
+    if d.is_power_of_two() {
+        v >> d.trailing_zeros()
+    } else {
+        v / d
     }
 }
 
@@ -740,6 +740,7 @@ impl Renderer {
                             out: &mut *out,
                             width,
                             px0: tile.x0 as usize,
+                            tw: tile.width(),
                         };
                         n += shade_tile(&mut guard, &frame, &tile, &mut cache, Some(direct));
                         shade::background_of_empty(&guard, &tile, out, width, bg);

@@ -588,12 +588,7 @@ pub(super) fn shade_tile(
     if direct.is_none() && color.len() < n {
         color.resize(n, Vec3::ZERO);
     }
-    let mut color = Sink {
-        color,
-        direct,
-        tw_shift: tw.is_power_of_two().then(|| tw.trailing_zeros()),
-        tw,
-    };
+    let mut color = Sink { color, direct };
     let color = &mut color;
     let mode = f.settings.shading;
     let batched = f.batch && mode == ShadingMode::Phong;
@@ -735,36 +730,32 @@ pub(super) struct Direct<'o> {
     pub width: usize,
     /// The tile's first column.
     pub px0: usize,
+    /// The tile's width in samples (pixels).
+    pub tw: usize,
+}
+
+impl Direct<'_> {
+    /// The framebuffer index of sample `k` of the tile.
+    #[inline]
+    fn pixel(&self, k: usize) -> usize {
+        let row = super::div(k, self.tw);
+        row * self.width + self.px0 + (k - row * self.tw)
+    }
 }
 
 /// Where pass 2 puts a sample's colour: the tile's colour buffer, or the framebuffer.
 struct Sink<'a, 'o> {
     color: &'a mut Vec<Vec3>,
     direct: Option<Direct<'o>>,
-    tw: usize,
-    /// `log2(tw)` when the tile width is a power of two (sample index to row by a shift).
-    tw_shift: Option<u32>,
 }
 
 impl Sink<'_, '_> {
-    /// The framebuffer index of sample `k` of the tile.
-    #[inline]
-    fn pixel(&self, d: &Direct<'_>, k: usize) -> usize {
-        let (row, col) = match self.tw_shift {
-            Some(s) => (k >> s, k & (self.tw - 1)),
-            None => (k / self.tw, k % self.tw),
-        };
-        row * d.width + d.px0 + col
-    }
-
     #[inline]
     fn put(&mut self, k: usize, c: Vec3) {
-        match &self.direct {
+        match &mut self.direct {
             Some(d) => {
-                let i = self.pixel(d, k);
-                if let Some(d) = &mut self.direct {
-                    d.out[i] = [c.x, c.y, c.z, 1.0];
-                }
+                let i = d.pixel(k);
+                d.out[i] = [c.x, c.y, c.z, 1.0];
             }
             None => self.color[k] = c,
         }
@@ -774,16 +765,13 @@ impl Sink<'_, '_> {
     /// `ids` shows a covered sample.
     #[inline]
     fn put4(&mut self, k: usize, c: &[Vec4; 3], ids: &[u32]) {
-        match &self.direct {
+        match &mut self.direct {
             Some(d) => {
-                let i = self.pixel(d, k);
+                let i = d.pixel(k);
                 let px = Mat4::from_cols(c[0], c[1], c[2], Vec4::ONE).transpose();
-                if let Some(d) = &mut self.direct {
-                    let out = &mut d.out[i..i + GROUP];
-                    for (lane, (o, &id)) in out.iter_mut().zip(ids).enumerate() {
-                        if id != EMPTY {
-                            *o = px.col(lane).to_array();
-                        }
+                for (lane, (o, &id)) in d.out[i..i + GROUP].iter_mut().zip(ids).enumerate() {
+                    if id != EMPTY {
+                        *o = px.col(lane).to_array();
                     }
                 }
             }
