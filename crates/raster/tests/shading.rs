@@ -699,6 +699,18 @@ fn deferred_pixels(
         .to_vec()
 }
 
+/// Asserts that two images are equal to the bit, naming the first pixel that is not.
+fn assert_same_bits(a: &[[f32; 4]], b: &[[f32; 4]], what: &str) {
+    assert_eq!(a.len(), b.len(), "{what}: sizes");
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert_eq!(
+            x.map(f32::to_bits),
+            y.map(f32::to_bits),
+            "{what} pixel {i}: {x:?} vs {y:?}"
+        );
+    }
+}
+
 struct AllVisible;
 
 impl Visibility for AllVisible {
@@ -800,18 +812,9 @@ fn grouped_batched_and_sample_by_sample_shading_agree_to_the_bit() {
                 shaded > (w * h) as usize / 3,
                 "the sphere fills the frame: {shaded}"
             );
-            for (i, ((a, b), c)) in batched.iter().zip(&single).zip(&deferred).enumerate() {
-                assert_eq!(
-                    a.map(f32::to_bits),
-                    b.map(f32::to_bits),
-                    "{specular:?} {w}x{h}x{samples} pixel {i}: {a:?} vs {b:?}"
-                );
-                assert_eq!(
-                    a.map(f32::to_bits),
-                    c.map(f32::to_bits),
-                    "{specular:?} {w}x{h}x{samples} pixel {i}, deferred: {a:?} vs {c:?}"
-                );
-            }
+            let what = format!("{specular:?} {w}x{h}x{samples}");
+            assert_same_bits(&batched, &single, &what);
+            assert_same_bits(&batched, &deferred, &format!("{what}, deferred"));
         }
     }
 }
@@ -905,16 +908,16 @@ fn forward_and_deferred_meshes_mix_to_the_bit() {
             shaded > (w * h * samples * samples) as usize / 3,
             "{shaded}"
         );
-        let mut both = 0;
-        for (i, (x, y)) in mixed.iter().zip(&deferred).enumerate() {
-            assert_eq!(
-                x.map(f32::to_bits),
-                y.map(f32::to_bits),
-                "{w}x{h}x{samples} pixel {i}: {x:?} vs {y:?}"
-            );
-            both += usize::from(x[3] > 0.0);
-        }
-        assert!(both > 0);
+        assert_same_bits(&mixed, &deferred, &format!("{w}x{h}x{samples}"));
+        // The two spheres overlap on screen: together they cover less than each alone summed.
+        let covered = |p: &[[f32; 4]]| p.iter().map(|p| p[3]).sum::<f32>();
+        let alone_b = deferred_pixels(&mut r, &camera, &lighting, &b, surface(&none1, &cut1), &s);
+        let alone_a = deferred_pixels(&mut r, &camera, &lighting, &a, surface(&none2, &cut2), &s);
+        let (ca, cb, both) = (covered(&alone_a), covered(&alone_b), covered(&mixed));
+        assert!(
+            ca > 0.0 && cb > 0.0 && both < ca + cb - 10.0,
+            "{ca} + {cb} vs {both}"
+        );
     }
 }
 
@@ -970,12 +973,6 @@ fn forward_and_deferred_gouraud_agree_to_the_bit() {
         // The sphere is convex and culled: no overdraw, so forward shades each sample once too.
         assert_eq!(r.stats().samples_shaded, shaded);
         assert!(shaded > (w * h * samples * samples) as usize / 3);
-        for (i, (a, b)) in forward.iter().zip(&deferred).enumerate() {
-            assert_eq!(
-                a.map(f32::to_bits),
-                b.map(f32::to_bits),
-                "{w}x{h}x{samples} pixel {i}"
-            );
-        }
+        assert_same_bits(&forward, &deferred, &format!("{w}x{h}x{samples}"));
     }
 }
