@@ -85,7 +85,11 @@ proptest! {
         x0 in 3.0f64..10.0, y0 in 3.0f64..10.0,
         nx in 1usize..7, ny in 1usize..6,
         cell in 4.0f64..11.0,
-        jitter in prop::collection::vec((-0.3f64..0.3, -0.3f64..0.3), 64),
+        // Below a quarter cell: a corner's height over the opposite side of its triangle is at
+        // least 1/sqrt(2) cells and moves by at most 2 sqrt(2) j, so no triangle flips and the
+        // mesh stays a partition of the rectangle. At 0.3 a cell could fold over its
+        // neighbour, and a sample there is rightly covered twice (proptest found one).
+        jitter in prop::collection::vec((-0.24f64..0.24, -0.24f64..0.24), 64),
         diag in prop::collection::vec(any::<bool>(), 64),
         s in 1u32..4,
     ) {
