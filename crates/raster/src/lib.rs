@@ -74,6 +74,7 @@ mod clip;
 mod maps;
 mod raster;
 mod render;
+mod stream;
 mod texture;
 
 /// `[f(a), f(b), f(c)]`, spelled out: in the big functions of the hot paths `array::map` is

@@ -108,6 +108,8 @@ pub(crate) struct TileScratch {
     pub ids: Vec<u32>,
     /// Pass 2: the colour of each sample.
     pub color: Vec<Vec3>,
+    /// Pass 2 with one sample per pixel and nothing blended: the tile's pixels, RGBA.
+    pub rgba: Vec<[f32; 4]>,
     /// Pass 2: the tile's Phong points, in batches.
     pub gathered: Vec<crate::render::Gathered>,
     /// The blend pass: the alpha of each sample (1 opaque, 0 empty, between: blended only).

@@ -19,6 +19,7 @@ use crate::raster::{
     FORWARD, GBUFFER, PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon,
     raster_triangle, raster_triangle_with,
 };
+use crate::stream;
 use crate::{
     Camera, DrawMesh, FrameStats, Framebuffer, Interpolation, MAX_SAMPLE_EXTENT, MAX_SAMPLES,
     MAX_SIZE, Primitives, RasterError, Settings, ShadingMode, StageTimes, Visibility,
@@ -736,14 +737,23 @@ impl Renderer {
                     n += raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, false);
                     let t1 = Instant::now();
                     if s == 1 && blends.is_empty() {
+                        // The tile's pixels in cache, then streamed out a row at a time.
+                        let tw = tile.width();
+                        let mut rgba = std::mem::take(&mut guard.rgba);
+                        rgba.resize(tile.len(), [0.0; 4]);
                         let direct = shade::Direct {
-                            out: &mut *out,
-                            width,
-                            px0: tile.x0 as usize,
-                            tw: tile.width(),
+                            out: &mut rgba,
+                            width: tw,
+                            px0: 0,
+                            tw,
                         };
                         n += shade_tile(&mut guard, &frame, &tile, &mut cache, Some(direct));
-                        shade::background_of_empty(&guard, &tile, out, width, bg);
+                        shade::background_of_empty(&guard, &tile, &mut rgba, bg);
+                        let px0 = tile.x0 as usize;
+                        for (r, row) in rgba[..tile.len()].chunks_exact(tw).enumerate() {
+                            stream::copy(&mut out[r * width + px0..][..tw], row);
+                        }
+                        guard.rgba = rgba;
                     } else if blends.is_empty() {
                         n += shade_tile(&mut guard, &frame, &tile, &mut cache, None);
                         resolve_tile(&guard, &tile, out, width, s, bg);
@@ -756,6 +766,8 @@ impl Renderer {
                     r_ns += (t1 - t0).as_nanos() as u64;
                     s_ns += (t2 - t1).as_nanos() as u64;
                 }
+                // The band's streamed pixels reach memory before the task is seen to end.
+                stream::fence();
                 shaded.fetch_add(n, Ordering::Relaxed);
                 raster_ns.fetch_add(r_ns, Ordering::Relaxed);
                 shade_ns.fetch_add(s_ns, Ordering::Relaxed);
@@ -822,7 +834,10 @@ impl Renderer {
 fn background_tile(tile: &Tile, out: &mut [[f32; 4]], width: usize, ss: usize, bg: Vec3) {
     let (px0, px1) = (tile.x0 as usize / ss, tile.x1 as usize / ss);
     for py in 0..(tile.y1 - tile.y0) as usize / ss {
-        out[py * width + px0..py * width + px1].fill([bg.x, bg.y, bg.z, 0.0]);
+        stream::fill(
+            &mut out[py * width + px0..py * width + px1],
+            [bg.x, bg.y, bg.z, 0.0],
+        );
     }
 }
 

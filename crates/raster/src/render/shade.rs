@@ -786,24 +786,13 @@ impl Sink<'_, '_> {
     }
 }
 
-/// The rest of [`Direct`]'s resolve: the background, alpha 0, at every empty sample.
-pub(super) fn background_of_empty(
-    s: &TileScratch,
-    tile: &Tile,
-    out: &mut [[f32; 4]],
-    width: usize,
-    bg: Vec3,
-) {
-    let tw = tile.width();
-    let px0 = tile.x0 as usize;
-    let rows = (tile.y1 - tile.y0) as usize;
-    for py in 0..rows {
-        let src = &s.ids[py * tw..][..tw];
-        let dst = &mut out[py * width + px0..][..tw];
-        for (d, &id) in dst.iter_mut().zip(src) {
-            if id == EMPTY {
-                *d = [bg.x, bg.y, bg.z, 0.0];
-            }
+/// The rest of [`Direct`]'s resolve into the tile's pixels: the background, alpha 0, at
+/// every empty sample.
+pub(super) fn background_of_empty(s: &TileScratch, tile: &Tile, rgba: &mut [[f32; 4]], bg: Vec3) {
+    let n = tile.len();
+    for (d, &id) in rgba[..n].iter_mut().zip(&s.ids[..n]) {
+        if id == EMPTY {
+            *d = [bg.x, bg.y, bg.z, 0.0];
         }
     }
 }

@@ -1,0 +1,127 @@
+//! Streaming (non-temporal) stores into the framebuffer.
+//!
+//! A frame of RGBA `f32` is far larger than the caches (33 MB at 1920 x 1080). An ordinary
+//! store first reads its cache line from memory (to own it) and later writes it back: twice
+//! the traffic of the image, and the tile's buffers evicted on the way. A streaming store
+//! writes whole lines straight to memory. On the project's benchmark machine, writing 33 MB
+//! took 4.2 ms with ordinary stores and 1.4 ms streamed on one thread, 5.3 ms against 2.0 ms
+//! each with two threads writing at once (see `docs/performance.md`).
+//!
+//! The tiles write their pixels here a row at a time, so that every line is written whole and
+//! once. Streaming stores are weakly ordered: [`fence`] must run before another thread reads
+//! them (the end of each band of tiles).
+//!
+//! On other targets, or when the destination is not 16-byte aligned, these are plain copies.
+
+/// `dst.copy_from_slice(src)`, streamed.
+///
+/// # Panics
+/// If the lengths differ.
+#[inline]
+pub(crate) fn copy(dst: &mut [[f32; 4]], src: &[[f32; 4]]) {
+    assert_eq!(dst.len(), src.len(), "streamed copy of unequal rows");
+    #[cfg(target_arch = "x86_64")]
+    if x86::aligned(dst) {
+        x86::copy(dst, src);
+        return;
+    }
+    dst.copy_from_slice(src);
+}
+
+/// `dst.fill(v)`, streamed.
+#[inline]
+pub(crate) fn fill(dst: &mut [[f32; 4]], v: [f32; 4]) {
+    #[cfg(target_arch = "x86_64")]
+    if x86::aligned(dst) {
+        x86::fill(dst, v);
+        return;
+    }
+    dst.fill(v);
+}
+
+/// Orders the streaming stores of this thread before its later stores (and so before whatever
+/// tells another thread that the pixels are written).
+#[inline]
+pub(crate) fn fence() {
+    #[cfg(target_arch = "x86_64")]
+    x86::fence();
+}
+
+/// SSE's `movntps`, part of every x86-64 CPU.
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod x86 {
+    use std::arch::x86_64::{__m128, _mm_sfence, _mm_stream_ps};
+
+    use glam::Vec4;
+
+    /// Whether every pixel of `dst` is 16-byte aligned, as `movntps` requires (a pixel is 16
+    /// bytes, so the first one decides).
+    #[inline]
+    pub(super) fn aligned(dst: &[[f32; 4]]) -> bool {
+        dst.as_ptr().addr().is_multiple_of(16)
+    }
+
+    /// Callers check [`aligned`] first.
+    #[inline]
+    pub(super) fn copy(dst: &mut [[f32; 4]], src: &[[f32; 4]]) {
+        debug_assert!(aligned(dst));
+        for (d, s) in dst.iter_mut().zip(src) {
+            let v: __m128 = Vec4::from_array(*s).into();
+            // SAFETY: `d` is valid for a write of 16 bytes and 16-byte aligned (`aligned`,
+            // checked by the caller, and pixels of 16 bytes); SSE is baseline on x86-64.
+            unsafe { _mm_stream_ps(d.as_mut_ptr(), v) };
+        }
+    }
+
+    /// Callers check [`aligned`] first.
+    #[inline]
+    pub(super) fn fill(dst: &mut [[f32; 4]], v: [f32; 4]) {
+        debug_assert!(aligned(dst));
+        let v: __m128 = Vec4::from_array(v).into();
+        for d in dst {
+            // SAFETY: as in `copy`.
+            unsafe { _mm_stream_ps(d.as_mut_ptr(), v) };
+        }
+    }
+
+    #[inline]
+    pub(super) fn fence() {
+        // SAFETY: SSE is baseline on x86-64.
+        unsafe { _mm_sfence() };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{copy, fence, fill};
+
+    #[test]
+    fn streamed_rows_hold_what_plain_copies_would_at_any_alignment() {
+        let src: Vec<[f32; 4]> = (0..37)
+            .map(|i| {
+                let i = i as f32;
+                [i, -i, i * 0.5, f32::INFINITY]
+            })
+            .collect();
+        // Offsets of 0 to 3 floats: one 16-byte aligned start (streamed), three not (copied).
+        for offset in 0..4 {
+            let mut floats = vec![7.0f32; 4 * 50];
+            let (pixels, _) = floats[offset..].as_chunks_mut::<4>();
+            let (head, rest) = pixels.split_at_mut(2);
+            let (row, tail) = rest.split_at_mut(src.len());
+            copy(row, &src);
+            fill(tail, [1.0, 2.0, 3.0, 0.0]);
+            fence();
+            assert!(head.iter().all(|&p| p == [7.0; 4]));
+            assert_eq!(row, &src[..]);
+            assert!(tail.iter().all(|&p| p == [1.0, 2.0, 3.0, 0.0]));
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "unequal rows")]
+    fn rows_of_unequal_length_are_refused() {
+        copy(&mut [[0.0; 4]; 2], &[[0.0; 4]; 3]);
+    }
+}
