@@ -738,27 +738,16 @@ impl Renderer {
                     let t1 = Instant::now();
                     if s == 1 && blends.is_empty() {
                         // The tile's pixels in cache, then streamed out a row at a time.
-                        let tw = tile.width();
-                        let mut rgba = std::mem::take(&mut guard.rgba);
-                        rgba.resize(tile.len(), [0.0; 4]);
-                        let direct = shade::Direct {
-                            out: &mut rgba,
-                            width: tw,
-                            px0: 0,
-                            tw,
-                        };
-                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, Some(direct));
-                        shade::background_of_empty(&guard, &tile, &mut rgba, bg);
-                        let px0 = tile.x0 as usize;
-                        for (r, row) in rgba[..tile.len()].chunks_exact(tw).enumerate() {
+                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, true);
+                        let (tw, px0) = (tile.width(), tile.x0 as usize);
+                        for (r, row) in guard.rgba[..tile.len()].chunks_exact(tw).enumerate() {
                             stream::copy(&mut out[r * width + px0..][..tw], row);
                         }
-                        guard.rgba = rgba;
                     } else if blends.is_empty() {
-                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, None);
+                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, false);
                         resolve_tile(&guard, &tile, out, width, s, bg);
                     } else {
-                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, None);
+                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, false);
                         n += blend::blend_tile(&mut guard, &frame, blends, &tile, t, bg);
                         blend::resolve_tile(&guard, &tile, out, width, s);
                     }

@@ -401,7 +401,7 @@ fn shade_gbuffer(f: &Frame<'_, '_>, g: &GBuffer, id: u32, k: usize) -> Vec3 {
 /// The material slot of a group whose visible samples are all forward Phong samples of one
 /// material.
 #[inline]
-fn gbuffer_slot(gid: &[u32]) -> Option<usize> {
+fn gbuffer_slot(gid: &[u32; GROUP]) -> Option<usize> {
     let id = *gid.iter().find(|&&i| i != EMPTY)?;
     ((GBUFFER..FORWARD).contains(&id) && gid.iter().all(|&i| i == id || i == EMPTY))
         .then(|| (id - GBUFFER) as usize)
@@ -541,7 +541,7 @@ fn stored4(c: [Vec4; 3]) -> [Vec4; 3] {
 /// The barycentrics `(b1, b2)` of four samples from their `(z, b1/w, b2/w, 1/w)`, as
 /// [`ShadeCache::weights`] computes them lane by lane.
 #[inline]
-fn weights4(a: &[Vec4]) -> (Vec4, Vec4) {
+fn weights4(a: &[Vec4; GROUP]) -> (Vec4, Vec4) {
     let t = Mat4::from_cols(a[0], a[1], a[2], a[3]).transpose();
     let inv_q = Vec4::ONE / t.w_axis;
     (t.y_axis * inv_q, t.z_axis * inv_q)
@@ -572,7 +572,7 @@ pub(super) fn shade_tile(
     f: &Frame<'_, '_>,
     tile: &Tile,
     caches: &mut [ShadeCache; CACHE_WAYS],
-    direct: Option<Direct<'_>>,
+    to_pixels: bool,
 ) -> usize {
     let n = tile.len();
     let tw = tile.width();
@@ -580,38 +580,58 @@ pub(super) fn shade_tile(
         zpq,
         ids,
         color,
+        rgba,
         gathered,
         gbuf,
         ..
     } = s;
-    // Only covered samples are written and read: the buffer is not cleared between tiles.
-    if direct.is_none() && color.len() < n {
-        color.resize(n, Vec3::ZERO);
-    }
-    let mut color = Sink { color, direct };
+    // Only covered samples are written and read: the buffers are not cleared between tiles.
+    let buffer = if to_pixels {
+        if rgba.len() < n {
+            rgba.resize(n, [0.0; 4]);
+        }
+        Some(&mut rgba[..n])
+    } else {
+        if color.len() < n {
+            color.resize(n, Vec3::ZERO);
+        }
+        None
+    };
+    let mut color = Sink {
+        color,
+        rgba: buffer,
+    };
     let color = &mut color;
     let mode = f.settings.shading;
     let batched = f.batch && mode == ShadingMode::Phong;
     let mut shaded = 0;
     let mut nb = 0;
-    for row in 0..n / tw {
-        let row_start = row * tw;
-        for g0 in (row_start..row_start + tw).step_by(GROUP) {
-            let len = GROUP.min(row_start + tw - g0);
-            let gid = &ids[g0..g0 + len];
-            if gid.iter().all(|&id| id == EMPTY) {
+    for row_start in (0..n).step_by(tw) {
+        let row_end = row_start + tw;
+        let mut g0 = row_start;
+        while g0 < row_end {
+            let start = g0;
+            g0 += GROUP;
+            if g0 > row_end {
+                // A tile narrower than a multiple of four: its last group, sample by sample.
+                shaded += shade_samples(f, caches, gbuf, color, ids, zpq, start..row_end);
+                continue;
+            }
+            let gid: &[u32; GROUP] = ids[start..g0].try_into().unwrap();
+            let id = gid[0];
+            let uniform = *gid == [id; GROUP];
+            if uniform && id == EMPTY {
                 continue;
             }
             // Forward Phong: the points are in the G-buffer, in channel lanes already.
             if batched
-                && len == GROUP
+                && id >= GBUFFER
                 && let Some(slot) = gbuffer_slot(gid)
             {
                 let slot = &f.slots[slot];
-                let lane = open_group(gathered, &mut nb, slot.key, &slot.material, g0);
-                let load = |v: &[Vec<f32>; 3]| {
-                    map3([0, 1, 2], |c| Vec4::from_slice(&v[c][g0..g0 + GROUP]))
-                };
+                let lane = open_group(gathered, &mut nb, slot.key, &slot.material, start);
+                let load =
+                    |v: &[Vec<f32>; 3]| map3([0, 1, 2], |c| Vec4::from_slice(&v[c][start..g0]));
                 let t = if slot.tinted {
                     load(&gbuf.t)
                 } else {
@@ -627,19 +647,18 @@ pub(super) fn shade_tile(
                 shaded += gid.iter().filter(|&&i| i != EMPTY).count();
                 continue;
             }
+            let za: &[Vec4; GROUP] = zpq[start..g0].try_into().unwrap();
             // Shaded forward in pass 1 (untextured Gouraud): the colours are in `zpq.yzw`.
-            if len == GROUP && gid.iter().all(|&i| i == FORWARD) {
-                let t = Mat4::from_cols(zpq[g0], zpq[g0 + 1], zpq[g0 + 2], zpq[g0 + 3]).transpose();
-                color.put4(g0, &stored4([t.y_axis, t.z_axis, t.w_axis]), gid);
+            if uniform && id == FORWARD {
+                let t = Mat4::from_cols(za[0], za[1], za[2], za[3]).transpose();
+                color.put4(start, &stored4([t.y_axis, t.z_axis, t.w_axis]), gid);
                 continue;
             }
-            let id = gid[0];
-            let same = len == GROUP && id < GBUFFER && gid.iter().all(|&i| i == id);
-            if same {
+            if uniform && id < GBUFFER {
                 let cache = &mut caches[way(id)];
                 cache.ensure(f, id);
                 if !cache.textured {
-                    let (b1, b2) = weights4(&zpq[g0..g0 + GROUP]);
+                    let (b1, b2) = weights4(za);
                     match mode {
                         ShadingMode::Phong if batched => {
                             let p = lerp3x4(&cache.p, b1, b2);
@@ -654,7 +673,7 @@ pub(super) fn shade_tile(
                                 &mut nb,
                                 cache.material_key,
                                 &cache.material,
-                                g0,
+                                start,
                             );
                             put_group(&mut gathered[nb - 1].points, lane, &p, &nrm, &tint);
                             shaded += GROUP;
@@ -662,7 +681,7 @@ pub(super) fn shade_tile(
                         }
                         ShadingMode::Gouraud => {
                             let c = stored4(lerp3x4(&cache.c, b1, b2));
-                            color.put4(g0, &c, gid);
+                            color.put4(start, &c, gid);
                             shaded += GROUP;
                             continue;
                         }
@@ -670,29 +689,11 @@ pub(super) fn shade_tile(
                     }
                 }
             }
-            if batched
-                && len == GROUP
-                && gather_lanes(f, caches, gathered, &mut nb, gid, &zpq[g0..g0 + GROUP], g0)
-            {
+            if batched && gather_lanes(f, caches, gathered, &mut nb, gid, za, start) {
                 shaded += gid.iter().filter(|&&i| i < FORWARD).count();
                 continue;
             }
-            // Sample by sample.
-            for k in g0..g0 + len {
-                let (id, a) = (ids[k], zpq[k]);
-                match id {
-                    EMPTY => {}
-                    FORWARD => color.put(k, stored(Vec3::new(a.y, a.z, a.w))),
-                    GBUFFER.. => {
-                        shaded += 1;
-                        color.put(k, stored(shade_gbuffer(f, gbuf, id, k)));
-                    }
-                    _ => {
-                        shaded += 1;
-                        color.put(k, stored(caches[way(id)].shade(f, id, a)));
-                    }
-                }
-            }
+            shaded += shade_samples(f, caches, gbuf, color, ids, zpq, start..g0);
         }
     }
 
@@ -715,48 +716,64 @@ pub(super) fn shade_tile(
                 Vec4::from_slice(&colors[c][lane..lane + GROUP])
             }));
             let start = start as usize;
-            color.put4(start, &c, &ids[start..start + GROUP]);
+            color.put4(start, &c, ids[start..start + GROUP].try_into().unwrap());
+        }
+    }
+    if let Some(px) = &mut color.rgba {
+        // The rest of the copy resolve: the background, alpha 0, at every empty sample.
+        let bg = f.settings.background;
+        for (d, &id) in px.iter_mut().zip(&ids[..n]) {
+            if id == EMPTY {
+                *d = [bg.x, bg.y, bg.z, 0.0];
+            }
         }
     }
     shaded
 }
 
-/// With one sample per pixel and nothing blended, the resolve is a copy: pass 2 then writes
-/// each colour straight into the tile's band of the framebuffer (alpha 1), and
-/// [`background_of_empty`] fills the rest.
-pub(super) struct Direct<'o> {
-    /// The band of rows of the tile's row of tiles.
-    pub out: &'o mut [[f32; 4]],
-    pub width: usize,
-    /// The tile's first column.
-    pub px0: usize,
-    /// The tile's width in samples (pixels).
-    pub tw: usize,
-}
-
-impl Direct<'_> {
-    /// The framebuffer index of sample `k` of the tile.
-    #[inline]
-    fn pixel(&self, k: usize) -> usize {
-        let row = super::div(k, self.tw);
-        row * self.width + self.px0 + (k - row * self.tw)
+/// Samples `range` of the tile one by one (edges of textured or multi-material groups, and
+/// the last group of a narrow tile). Returns the number shaded.
+#[inline(never)]
+fn shade_samples(
+    f: &Frame<'_, '_>,
+    caches: &mut [ShadeCache; CACHE_WAYS],
+    gbuf: &GBuffer,
+    color: &mut Sink<'_, '_>,
+    ids: &[u32],
+    zpq: &[Vec4],
+    range: std::ops::Range<usize>,
+) -> usize {
+    let mut shaded = 0;
+    for k in range {
+        let (id, a) = (ids[k], zpq[k]);
+        match id {
+            EMPTY => {}
+            FORWARD => color.put(k, stored(Vec3::new(a.y, a.z, a.w))),
+            GBUFFER.. => {
+                shaded += 1;
+                color.put(k, stored(shade_gbuffer(f, gbuf, id, k)));
+            }
+            _ => {
+                shaded += 1;
+                color.put(k, stored(caches[way(id)].shade(f, id, a)));
+            }
+        }
     }
+    shaded
 }
 
-/// Where pass 2 puts a sample's colour: the tile's colour buffer, or the framebuffer.
+/// Where pass 2 puts a sample's colour: the tile's colour buffer, or (with one sample per
+/// pixel and nothing blended, where the resolve is a copy) the tile's pixels, alpha 1.
 struct Sink<'a, 'o> {
     color: &'a mut Vec<Vec3>,
-    direct: Option<Direct<'o>>,
+    rgba: Option<&'o mut [[f32; 4]]>,
 }
 
 impl Sink<'_, '_> {
     #[inline]
     fn put(&mut self, k: usize, c: Vec3) {
-        match &mut self.direct {
-            Some(d) => {
-                let i = d.pixel(k);
-                d.out[i] = [c.x, c.y, c.z, 1.0];
-            }
+        match &mut self.rgba {
+            Some(px) => px[k] = [c.x, c.y, c.z, 1.0],
             None => self.color[k] = c,
         }
     }
@@ -764,35 +781,23 @@ impl Sink<'_, '_> {
     /// Stores the four colours `c` (channel lanes) of samples `k..k + 4` (one row) where
     /// `ids` shows a covered sample.
     #[inline]
-    fn put4(&mut self, k: usize, c: &[Vec4; 3], ids: &[u32]) {
-        match &mut self.direct {
-            Some(d) => {
-                let i = d.pixel(k);
-                let px = Mat4::from_cols(c[0], c[1], c[2], Vec4::ONE).transpose();
-                for (lane, (o, &id)) in d.out[i..i + GROUP].iter_mut().zip(ids).enumerate() {
-                    if id != EMPTY {
-                        *o = px.col(lane).to_array();
-                    }
+    fn put4(&mut self, k: usize, c: &[Vec4; 3], ids: &[u32; GROUP]) {
+        if let Some(px) = &mut self.rgba {
+            let t = Mat4::from_cols(c[0], c[1], c[2], Vec4::ONE).transpose();
+            let cols = [t.x_axis, t.y_axis, t.z_axis, t.w_axis];
+            let out: &mut [[f32; 4]; GROUP] = (&mut px[k..k + GROUP]).try_into().unwrap();
+            for lane in 0..GROUP {
+                if ids[lane] != EMPTY {
+                    out[lane] = cols[lane].to_array();
                 }
             }
-            None => {
-                for (lane, (o, &id)) in self.color[k..k + GROUP].iter_mut().zip(ids).enumerate() {
-                    if id != EMPTY {
-                        *o = Vec3::new(c[0][lane], c[1][lane], c[2][lane]);
-                    }
+        } else {
+            let out: &mut [Vec3; GROUP] = (&mut self.color[k..k + GROUP]).try_into().unwrap();
+            for lane in 0..GROUP {
+                if ids[lane] != EMPTY {
+                    out[lane] = Vec3::new(c[0][lane], c[1][lane], c[2][lane]);
                 }
             }
-        }
-    }
-}
-
-/// The rest of [`Direct`]'s resolve into the tile's pixels: the background, alpha 0, at
-/// every empty sample.
-pub(super) fn background_of_empty(s: &TileScratch, tile: &Tile, rgba: &mut [[f32; 4]], bg: Vec3) {
-    let n = tile.len();
-    for (d, &id) in rgba[..n].iter_mut().zip(&s.ids[..n]) {
-        if id == EMPTY {
-            *d = [bg.x, bg.y, bg.z, 0.0];
         }
     }
 }
@@ -839,8 +844,8 @@ fn gather_lanes(
     caches: &mut [ShadeCache; CACHE_WAYS],
     gathered: &mut Vec<Gathered>,
     nb: &mut usize,
-    gid: &[u32],
-    za: &[Vec4],
+    gid: &[u32; GROUP],
+    za: &[Vec4; GROUP],
     g0: usize,
 ) -> bool {
     if gid.iter().any(|&i| (GBUFFER..EMPTY).contains(&i)) {
