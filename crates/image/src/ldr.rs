@@ -126,13 +126,61 @@ pub fn decode_ldr(bytes: &[u8]) -> Result<Image, ImageError> {
     decode_at(bytes, Path::new(MEMORY))
 }
 
-fn decode_at(bytes: &[u8], path: &Path) -> Result<Image, ImageError> {
+/// An image as its file stores it: 8-bit RGBA, no transfer function applied (sRGB bytes for
+/// colours, plain numbers for data maps), row 0 on top. [`read_rgba8`] and [`decode_rgba8`]
+/// give it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Rgba8 {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width * height` pixels, row-major.
+    pub pixels: Vec<[u8; 4]>,
+}
+
+/// Reads a PNG or JPEG file and keeps its bytes: what textures are built from, without a
+/// round trip through linear floats.
+///
+/// Grey images are replicated to RGB, alpha is 255 when absent, 16-bit channels are rounded to
+/// 8 bits. Corrupt or truncated files give [`ImageError::Codec`], never a panic.
+///
+/// ```
+/// let png = illum_image::encode_png(&illum_image::Image::new(2, 1), &Default::default())?;
+/// let image = illum_image::decode_rgba8(&png)?;
+/// assert_eq!((image.width, image.height), (2, 1));
+/// assert_eq!(image.pixels, vec![[0, 0, 0, 255]; 2]);
+/// # Ok::<(), illum_image::ImageError>(())
+/// ```
+pub fn read_rgba8(path: &Path) -> Result<Rgba8, ImageError> {
+    let bytes = read_file(path)?;
+    let decoded = load_at(&bytes, path)?;
+    Ok(rgba8_of(decoded))
+}
+
+/// Decodes a PNG or JPEG held in memory to its bytes; see [`read_rgba8`].
+pub fn decode_rgba8(bytes: &[u8]) -> Result<Rgba8, ImageError> {
+    Ok(rgba8_of(load_at(bytes, Path::new(MEMORY))?))
+}
+
+fn rgba8_of(decoded: DynamicImage) -> Rgba8 {
+    let (width, height) = (decoded.width(), decoded.height());
+    let pixels = decoded.into_rgba8().pixels().map(|p| p.0).collect();
+    Rgba8 {
+        width,
+        height,
+        pixels,
+    }
+}
+
+/// The decoder's image of `bytes` (named `path` in errors).
+fn load_at(bytes: &[u8], path: &Path) -> Result<DynamicImage, ImageError> {
     let format = match image::guess_format(bytes) {
         Ok(image::ImageFormat::Jpeg) => Format::Jpeg,
         _ => Format::from_path(path).unwrap_or(Format::Png),
     };
     // Third-party decoder on untrusted bytes: a panic becomes an error.
-    let decoded = panic::catch_unwind(AssertUnwindSafe(|| image::load_from_memory(bytes)))
+    panic::catch_unwind(AssertUnwindSafe(|| image::load_from_memory(bytes)))
         .map_err(|_| ImageError::DecoderPanic {
             path: path.to_path_buf(),
             format,
@@ -141,7 +189,11 @@ fn decode_at(bytes: &[u8], path: &Path) -> Result<Image, ImageError> {
             path: path.to_path_buf(),
             format,
             source,
-        })?;
+        })
+}
+
+fn decode_at(bytes: &[u8], path: &Path) -> Result<Image, ImageError> {
+    let decoded = load_at(bytes, path)?;
     let (width, height) = (decoded.width(), decoded.height());
     let pixels = if is_16_bit(&decoded) {
         decoded

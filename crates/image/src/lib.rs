@@ -4,7 +4,8 @@
 //! - OpenEXR ([`write_exr`], [`read_exr`]): linear values kept exactly (f32 bit for bit, or f16 on
 //!   request); the same image always gives the same bytes. Reads real files: RGBA, RGB, Y or a single
 //!   channel, scan lines or tiles, any compression the `exr` crate supports.
-//! - PNG and JPEG ([`write_png`], [`write_jpeg`], [`read_ldr`]): through a [`Display`] transform, i.e.
+//! - PNG and JPEG ([`write_png`], [`write_jpeg`], [`read_ldr`]; [`read_rgba8`] keeps the stored
+//!   bytes, for textures): through a [`Display`] transform, i.e.
 //!   exposure `x 2^stops`, a [`ToneMap`] (clamp, Reinhard, ACES fit), the sRGB transfer function and
 //!   8-bit rounding, so linear 0.5 becomes 188. NaN displays as 0 and +inf as 1.
 //! - Every writer goes through [`write_atomic`]: a temporary file in the same folder, fsync, rename,
@@ -59,7 +60,10 @@ pub use diff::{COVERAGE_TOLERANCE, ImageDiff, diff};
 pub use error::ImageError;
 pub use exr_io::{ExrPrecision, decode_exr, encode_exr, read_exr, write_exr};
 pub use format::{Format, OutputOptions, write_image};
-pub use ldr::{decode_ldr, encode_jpeg, encode_png, read_ldr, write_jpeg, write_png};
+pub use ldr::{
+    Rgba8, decode_ldr, decode_rgba8, encode_jpeg, encode_png, read_ldr, read_rgba8, write_jpeg,
+    write_png,
+};
 pub use tone::{Display, ToneMap, linear_to_srgb8, srgb_decode, srgb_encode, to_rgba8, tone_map};
 
 /// Largest width or height of an image read from a file (the scene format's limit per side).

@@ -10,8 +10,8 @@ use exr::prelude::{
 };
 use illum_image::{
     Display, ExrPrecision, Format, Image, ImageError, OutputOptions, ToneMap, decode_exr,
-    decode_ldr, diff, encode_exr, encode_jpeg, encode_png, read_exr, read_ldr, srgb_decode,
-    write_exr, write_image, write_jpeg, write_png,
+    decode_ldr, decode_rgba8, diff, encode_exr, encode_jpeg, encode_png, read_exr, read_ldr,
+    read_rgba8, srgb_decode, write_exr, write_image, write_jpeg, write_png,
 };
 
 /// A test image with values a renderer produces and some it should not: negatives, > 1, tiny.
@@ -509,6 +509,39 @@ fn png_round_trip_through_read_ldr() {
     }
     assert_eq!(back.get(0, 0)[0], 0.0);
     assert_eq!(srgb_decode(188.0 / 255.0), read_ldr_single(188));
+}
+
+#[test]
+fn rgba8_keeps_the_stored_bytes_of_grey_rgb_and_16_bit_pngs() {
+    use image::{ExtendedColorType, ImageEncoder as _};
+    let png = |data: &[u8], w: u32, kind: ExtendedColorType| {
+        let mut bytes = Vec::new();
+        image::codecs::png::PngEncoder::new(&mut bytes)
+            .write_image(data, w, 1, kind)
+            .unwrap();
+        bytes
+    };
+    let grey = decode_rgba8(&png(&[0, 77, 255], 3, ExtendedColorType::L8)).unwrap();
+    assert_eq!((grey.width, grey.height), (3, 1));
+    assert_eq!(
+        grey.pixels,
+        [[0, 0, 0, 255], [77, 77, 77, 255], [255, 255, 255, 255]]
+    );
+    let rgba = decode_rgba8(&png(&[10, 20, 30, 40], 1, ExtendedColorType::Rgba8)).unwrap();
+    assert_eq!(rgba.pixels, [[10, 20, 30, 40]]);
+    // 16 bits to 8: 257 k is k exactly; 0x8080 is 128.
+    let wide: Vec<u8> = [257u16 * 9, 0x8080, 65535]
+        .iter()
+        .flat_map(|v| v.to_be_bytes())
+        .collect();
+    let rgb16 = decode_rgba8(&png(&wide, 1, ExtendedColorType::Rgb16)).unwrap();
+    assert_eq!(rgb16.pixels, [[9, 128, 255, 255]]);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("g.png");
+    fs::write(&path, png(&[0, 77, 255], 3, ExtendedColorType::L8)).unwrap();
+    assert_eq!(read_rgba8(&path).unwrap(), grey);
+    let err = decode_rgba8(b"\x89PNG not really").unwrap_err().to_string();
+    assert!(err.contains("PNG"), "{err}");
 }
 
 fn read_ldr_single(code: u8) -> f32 {

@@ -84,13 +84,29 @@ static SRGB_TO_LINEAR: LazyLock<[f32; 256]> = LazyLock::new(|| {
 static UNORM_TO_LINEAR: LazyLock<[f32; 256]> =
     LazyLock::new(|| std::array::from_fn(|v| v as f32 / 255.0));
 
-/// Linear to the nearest sRGB byte (the inverse of [`SRGB_TO_LINEAR`], clamped to `[0, 1]`).
+/// Linear to the nearest sRGB byte (the inverse of [`SRGB_TO_LINEAR`], clamped to `[0, 1]`):
+/// `round(255 V)` with `V = 12.92 L` up to `L = 0.0031308`, `1.055 L^(1/2.4) - 0.055` above.
+///
+/// Equal to [`srgb8_by_formula`] (which a mip chain of 2048 x 2048 texels would call 4 million
+/// times a channel, `powf` and `roundf` each), from the least linear value of each code: the
+/// formula is monotonic, so the code of `L` is the last code whose least value is at most `L`,
+/// found from a table of [`BUCKETS`] starting codes in one or two steps.
 fn linear_to_srgb8(l: f32) -> u8 {
-    let l = if l.is_finite() {
-        l.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let l = clamp_unit(l);
+    let e = &*SRGB8_ENCODER;
+    let mut code = e.start[((l * BUCKETS as f32) as usize).min(BUCKETS - 1)];
+    while code < 255 && l >= e.least[usize::from(code) + 1] {
+        code += 1;
+    }
+    while code > 0 && l < e.least[usize::from(code)] {
+        code -= 1;
+    }
+    code
+}
+
+/// [`linear_to_srgb8`] as its formula says it, the definition its tables are built from.
+fn srgb8_by_formula(l: f32) -> u8 {
+    let l = clamp_unit(l);
     let c = if l <= 0.003_130_8 {
         12.92 * l
     } else {
@@ -99,13 +115,53 @@ fn linear_to_srgb8(l: f32) -> u8 {
     (c * 255.0).round() as u8
 }
 
-fn unorm8(a: f32) -> u8 {
-    let a = if a.is_finite() {
-        a.clamp(0.0, 1.0)
+/// `l` clamped to `[0, 1]`, 0 for NaN and infinities.
+#[inline]
+fn clamp_unit(l: f32) -> f32 {
+    if l.is_finite() {
+        l.clamp(0.0, 1.0)
     } else {
         0.0
-    };
-    (a * 255.0).round() as u8
+    }
+}
+
+/// Starting codes of [`linear_to_srgb8`]: one per `1 / BUCKETS` of the linear range, fewer
+/// than one code apart where the curve is steepest (255 * 12.92 codes per unit near 0).
+const BUCKETS: usize = 4096;
+
+/// The tables of [`linear_to_srgb8`].
+struct Srgb8Encoder {
+    /// `least[k]`: the least `f32` in `[0, 1]` that [`srgb8_by_formula`] rounds to `k` or more.
+    least: [f32; 256],
+    /// `start[i]`: the code of `i / BUCKETS`.
+    start: [u8; BUCKETS],
+}
+
+static SRGB8_ENCODER: LazyLock<Srgb8Encoder> = LazyLock::new(|| {
+    // Bisection over the bit patterns, which order non-negative floats as their values.
+    let least = std::array::from_fn(|k| {
+        let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
+        if k == 0 {
+            return 0.0;
+        }
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if usize::from(srgb8_by_formula(f32::from_bits(mid))) >= k {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        f32::from_bits(hi)
+    });
+    let start = std::array::from_fn(|i| srgb8_by_formula(i as f32 / BUCKETS as f32));
+    Srgb8Encoder { least, start }
+});
+
+/// A linear value in `[0, 1]` as the byte `round(255 a)` (clamped; 0 for NaN), without a call
+/// to `roundf`: `255 a + 0.5` is exact in `f64`, and truncation then rounds half up.
+fn unorm8(a: f32) -> u8 {
+    (f64::from(clamp_unit(a) * 255.0) + 0.5) as u8
 }
 
 /// One level of the chain: RGB bytes (sRGB, or linear for data textures) and linear alpha,
@@ -128,7 +184,7 @@ struct Level {
 /// use illum_raster::{Texture, WrapMode};
 ///
 /// // 2 x 1: a black texel and a white one.
-/// let t = Texture::from_srgb8(2, 1, &[[0, 0, 0, 255], [255, 255, 255, 255]], WrapMode::Repeat, WrapMode::Repeat)?;
+/// let t = Texture::from_srgb8(2, 1, [[0, 0, 0, 255], [255, 255, 255, 255]], WrapMode::Repeat, WrapMode::Repeat)?;
 /// assert_eq!(t.sample_level(Vec2::new(0.75, 0.5), 0), Vec4::ONE); // the white texel's centre
 /// assert!((t.sample_level(Vec2::new(0.5, 0.5), 0).x - 0.5).abs() < 1e-6); // halfway, linear
 /// # Ok::<(), illum_raster::TextureError>(())
@@ -149,14 +205,28 @@ pub struct Texture {
 
 impl Texture {
     /// A texture from 8-bit sRGB RGBA texels (alpha linear), row 0 first, with its mip chain.
+    /// Texels given as a `Vec` are kept, not copied.
     pub fn from_srgb8(
         width: u32,
         height: u32,
-        texels: &[[u8; 4]],
+        texels: impl Into<Vec<[u8; 4]>>,
         wrap_s: WrapMode,
         wrap_t: WrapMode,
     ) -> Result<Self, TextureError> {
-        Self::from_bytes(width, height, texels.to_vec(), wrap_s, wrap_t, false)
+        Self::from_bytes(width, height, texels.into(), wrap_s, wrap_t, false)
+    }
+
+    /// A data texture from 8-bit RGBA texels whose channels are the numbers `b / 255` (no sRGB
+    /// curve), as a PNG of a metallic-roughness map stores them; see
+    /// [`Texture::from_linear_data`].
+    pub fn from_data8(
+        width: u32,
+        height: u32,
+        texels: impl Into<Vec<[u8; 4]>>,
+        wrap_s: WrapMode,
+        wrap_t: WrapMode,
+    ) -> Result<Self, TextureError> {
+        Self::from_bytes(width, height, texels.into(), wrap_s, wrap_t, true)
     }
 
     /// A texture from linear RGBA texels (encoded to 8-bit sRGB, values clamped to `[0, 1]`).
@@ -496,7 +566,7 @@ mod tests {
         let texels: Vec<[u8; 4]> = (0..16)
             .map(|k| [(k % 4) as u8 * 85, (k / 4) as u8 * 85, 0, 255])
             .collect();
-        Texture::from_srgb8(4, 4, &texels, WrapMode::Repeat, WrapMode::Repeat).unwrap()
+        Texture::from_srgb8(4, 4, texels, WrapMode::Repeat, WrapMode::Repeat).unwrap()
     }
 
     fn lin(byte: u8) -> f32 {
@@ -537,6 +607,58 @@ mod tests {
             assert_eq!(linear_to_srgb8(lin(b)), b);
         }
         assert!((lin(128) - 0.215_861).abs() < 1e-5);
+    }
+
+    /// Floats around `x`: `x` itself and its neighbours up to `n` steps of the bit pattern away.
+    fn around(x: f32, n: i32) -> impl Iterator<Item = f32> {
+        (-n..=n).map(move |d| f32::from_bits(x.to_bits().saturating_add_signed(d)))
+    }
+
+    #[test]
+    fn the_table_encoder_is_the_formula() {
+        let mut values: Vec<f32> = vec![f32::NAN, f32::INFINITY, -f32::INFINITY, -1.0, -0.0, 2.0];
+        for k in 1..256 {
+            values.extend(around(SRGB8_ENCODER.least[k], 3));
+        }
+        for i in 0..=BUCKETS {
+            values.extend(around(i as f32 / BUCKETS as f32, 3));
+        }
+        // Pseudo-random values over [0, 1] (a 32-bit LCG).
+        let mut state = 12_345u32;
+        values.extend((0..200_000).map(|_| {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (state >> 8) as f32 / (1u32 << 24) as f32
+        }));
+        for l in values {
+            assert_eq!(linear_to_srgb8(l), srgb8_by_formula(l), "linear {l:e}");
+        }
+    }
+
+    /// Every float of `[0, 1]` (about 10^9 `powf`; run with `--ignored`). Passed on x86-64
+    /// glibc when the table encoder was written.
+    #[test]
+    #[ignore = "a billion evaluations of the formula"]
+    fn the_table_encoder_is_the_formula_everywhere() {
+        for bits in 0..=1.0f32.to_bits() {
+            let l = f32::from_bits(bits);
+            assert_eq!(linear_to_srgb8(l), srgb8_by_formula(l), "linear {l:e}");
+        }
+    }
+
+    #[test]
+    fn bytes_of_unorm_values_round_half_up() {
+        for k in 0..=255u8 {
+            let a = f32::from(k) / 255.0;
+            assert_eq!(unorm8(a), k);
+            for l in around(a, 2).chain(around((f32::from(k) + 0.5) / 255.0, 2)) {
+                assert_eq!(
+                    unorm8(l),
+                    (l.clamp(0.0, 1.0) * 255.0).round() as u8,
+                    "{l:e}"
+                );
+            }
+        }
+        assert_eq!((unorm8(f32::NAN), unorm8(-3.0), unorm8(7.0)), (0, 0, 255));
     }
 
     #[test]
@@ -591,7 +713,7 @@ mod tests {
         let texels: Vec<[u8; 4]> = (0..10)
             .map(|k| [if k % 5 == 4 { 255 } else { 0 }, 0, 0, 255])
             .collect();
-        let t = Texture::from_srgb8(5, 2, &texels, WrapMode::Repeat, WrapMode::Repeat).unwrap();
+        let t = Texture::from_srgb8(5, 2, texels, WrapMode::Repeat, WrapMode::Repeat).unwrap();
         assert_eq!(t.levels(), 3);
         assert_eq!(t.size(1), (2, 1));
         assert_eq!(t.texel(1, 0, 0).x, 0.0);
@@ -625,7 +747,7 @@ mod tests {
     fn level_selection_from_the_footprint() {
         // 256 x 256: 9 levels.
         let texels = vec![[0u8, 0, 0, 255]; 256 * 256];
-        let t = Texture::from_srgb8(256, 256, &texels, WrapMode::Repeat, WrapMode::Repeat).unwrap();
+        let t = Texture::from_srgb8(256, 256, texels, WrapMode::Repeat, WrapMode::Repeat).unwrap();
         assert_eq!(t.levels(), 9);
         let d = |texels_per_pixel: f32| Vec2::new(texels_per_pixel / 256.0, 0.0);
         assert_eq!(t.lod(d(1.0), Vec2::ZERO), 0.0);
@@ -644,7 +766,7 @@ mod tests {
         let b = [0, 0, 0, 255];
         let w = [255, 255, 255, 255];
         let t =
-            Texture::from_srgb8(2, 2, &[b, w, w, b], WrapMode::Repeat, WrapMode::Repeat).unwrap();
+            Texture::from_srgb8(2, 2, [b, w, w, b], WrapMode::Repeat, WrapMode::Repeat).unwrap();
         let mid = lin(linear_to_srgb8(0.5));
         let centre = Vec2::new(0.25, 0.25);
         assert_eq!(t.sample(centre, Vec2::new(0.5, 0.0), Vec2::ZERO).x, 0.0); // lambda 0
@@ -660,7 +782,7 @@ mod tests {
     fn bad_input_is_an_error() {
         let r = WrapMode::Repeat;
         assert_eq!(
-            Texture::from_srgb8(0, 4, &[], r, r),
+            Texture::from_srgb8(0, 4, [], r, r),
             Err(TextureError::Size {
                 width: 0,
                 height: 4

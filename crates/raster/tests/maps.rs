@@ -99,7 +99,7 @@ fn rgb(p: [f32; 4]) -> Vec3 {
 /// texel exactly.
 fn halves(left: [u8; 4], right: [u8; 4]) -> Texture {
     let c = WrapMode::ClampToEdge;
-    Texture::from_srgb8(2, 1, &[left, right], c, c).unwrap()
+    Texture::from_srgb8(2, 1, [left, right], c, c).unwrap()
 }
 
 /// sRGB byte to linear (IEC 61966-2-1).

@@ -69,24 +69,20 @@ pub(crate) struct TextureCache {
     map: HashMap<CacheKey, Arc<Texture>>,
 }
 
-/// Decodes one image (PNG or JPEG) into a texture with its mip chain: a colour texture (sRGB
-/// decoded to linear), or with `data` a data texture whose channels are numbers (the decoder's
-/// sRGB decoding undone, `V = srgb_encode(srgb_decode(b / 255)) = b / 255`).
+/// Decodes one image (PNG or JPEG) into a texture with its mip chain, from the bytes the file
+/// stores: a colour texture (sRGB bytes), or with `data` a data texture whose bytes are the
+/// numbers `b / 255`.
 fn decode(src: &ImageSource, s: WrapMode, t: WrapMode, data: bool) -> Result<Texture, String> {
-    let mut image = match src {
-        ImageSource::Path(p) => illum_image::read_ldr(p),
-        ImageSource::Bytes { data, .. } => illum_image::decode_ldr(data),
+    let image = match src {
+        ImageSource::Path(p) => illum_image::read_rgba8(p),
+        ImageSource::Bytes { data, .. } => illum_image::decode_rgba8(data),
     }
     .map_err(|e| e.to_string())?;
+    let (w, h) = (image.width, image.height);
     if data {
-        for p in image.pixels_mut() {
-            for c in &mut p[..3] {
-                *c = illum_image::srgb_encode(*c);
-            }
-        }
-        Texture::from_linear_data(image.width(), image.height(), image.pixels(), s, t)
+        Texture::from_data8(w, h, image.pixels, s, t)
     } else {
-        Texture::from_linear(image.width(), image.height(), image.pixels(), s, t)
+        Texture::from_srgb8(w, h, image.pixels, s, t)
     }
     .map_err(|e| e.to_string())
 }
