@@ -92,16 +92,7 @@ static UNORM_TO_LINEAR: LazyLock<[f32; 256]> =
 /// formula is monotonic, so the code of `L` is the last code whose least value is at most `L`,
 /// found from a table of [`BUCKETS`] starting codes in one or two steps.
 fn linear_to_srgb8(l: f32) -> u8 {
-    let l = clamp_unit(l);
-    let e = &*SRGB8_ENCODER;
-    let mut code = e.start[((l * BUCKETS as f32) as usize).min(BUCKETS - 1)];
-    while code < 255 && l >= e.least[usize::from(code) + 1] {
-        code += 1;
-    }
-    while code > 0 && l < e.least[usize::from(code)] {
-        code -= 1;
-    }
-    code
+    SRGB8_ENCODER.code(l)
 }
 
 /// [`linear_to_srgb8`] as its formula says it, the definition its tables are built from.
@@ -135,6 +126,22 @@ struct Srgb8Encoder {
     least: [f32; 256],
     /// `start[i]`: the code of `i / BUCKETS`.
     start: [u8; BUCKETS],
+}
+
+impl Srgb8Encoder {
+    /// [`linear_to_srgb8`] of `l`.
+    #[inline]
+    fn code(&self, l: f32) -> u8 {
+        let l = clamp_unit(l);
+        let mut code = self.start[((l * BUCKETS as f32) as usize).min(BUCKETS - 1)];
+        while code < 255 && l >= self.least[usize::from(code) + 1] {
+            code += 1;
+        }
+        while code > 0 && l < self.least[usize::from(code)] {
+            code -= 1;
+        }
+        code
+    }
 }
 
 static SRGB8_ENCODER: LazyLock<Srgb8Encoder> = LazyLock::new(|| {
@@ -316,7 +323,8 @@ impl Texture {
         } else {
             &SRGB_TO_LINEAR
         };
-        let encode = if data { unorm8 } else { linear_to_srgb8 };
+        let srgb8 = &*SRGB8_ENCODER;
+        let encode = |l: f32| if data { unorm8(l) } else { srgb8.code(l) };
         let mut levels = vec![base];
         loop {
             let src = levels.last().expect("the chain has its base level");
