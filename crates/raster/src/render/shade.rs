@@ -48,6 +48,19 @@ pub(super) struct ShadeCache {
     uv: UvSetup,
     /// Gouraud with a texture: the corners' specular parts (`c` holds ambient + diffuse).
     spec: [Vec3A; 3],
+    /// `p`, `n` and `c` with each component in all four lanes, for [`lerp3x4`].
+    p4: Splat,
+    n4: Splat,
+    c4: Splat,
+}
+
+/// A triangle's [`edges`] with each component splat into four lanes: `[edge][component]`.
+type Splat = [[Vec4; 3]; 3];
+
+/// [`edges`] values splat for [`lerp3x4`].
+#[inline]
+fn splat(e: &[Vec3A; 3]) -> Splat {
+    map3(*e, |v| map3([v.x, v.y, v.z], Vec4::splat))
 }
 
 impl ShadeCache {
@@ -88,13 +101,19 @@ impl ShadeCache {
             ShadingMode::Flat => {
                 self.flat = f.face_colors[info.face_base + face];
             }
-            ShadingMode::Gouraud => self.c = corner_colors(f, info, t, tri),
+            ShadingMode::Gouraud => {
+                self.c = corner_colors(f, info, t, tri);
+                self.c4 = splat(&self.c);
+            }
             ShadingMode::Phong => {
                 self.p = edges(map3(tri, |v| mesh.positions[v as usize].into()));
                 self.n = edges(map3(tri, |v| mesh.normals[v as usize].into()));
+                self.p4 = splat(&self.p);
+                self.n4 = splat(&self.n);
                 self.tinted = mesh.colors.is_some();
                 if let Some(colors) = mesh.colors {
                     self.c = edges(map3(tri, |v| colors[v as usize].into()));
+                    self.c4 = splat(&self.c);
                 }
                 let index = match info.uniform {
                     Some(index) => index,
@@ -547,12 +566,11 @@ fn weights4(a: &[Vec4; GROUP]) -> (Vec4, Vec4) {
     (t.y_axis * inv_q, t.z_axis * inv_q)
 }
 
-/// [`lerp3`] at four samples, per component: `v = v0 + b1 (v1 - v0) + b2 (v2 - v0)`.
+/// [`lerp3`] at four samples, per component: `v = v0 + b1 (v1 - v0) + b2 (v2 - v0)`, from
+/// the [`splat`] edges (the same operations lane by lane, so the same bits).
 #[inline]
-fn lerp3x4(e: &[Vec3A; 3], b1: Vec4, b2: Vec4) -> [Vec4; 3] {
-    map3([0, 1, 2], |c| {
-        Vec4::splat(e[0][c]) + Vec4::splat(e[1][c]) * b1 + Vec4::splat(e[2][c]) * b2
-    })
+fn lerp3x4(e: &Splat, b1: Vec4, b2: Vec4) -> [Vec4; 3] {
+    map3([0, 1, 2], |c| e[0][c] + e[1][c] * b1 + e[2][c] * b2)
 }
 
 /// Pass 2 of one tile: the colour of each visible sample into `s.color` (or, with `direct`,
@@ -661,10 +679,10 @@ pub(super) fn shade_tile(
                     let (b1, b2) = weights4(za);
                     match mode {
                         ShadingMode::Phong if batched => {
-                            let p = lerp3x4(&cache.p, b1, b2);
-                            let nrm = lerp3x4(&cache.n, b1, b2);
+                            let p = lerp3x4(&cache.p4, b1, b2);
+                            let nrm = lerp3x4(&cache.n4, b1, b2);
                             let tint = if cache.tinted {
-                                lerp3x4(&cache.c, b1, b2)
+                                lerp3x4(&cache.c4, b1, b2)
                             } else {
                                 [Vec4::ONE; 3]
                             };
@@ -680,7 +698,7 @@ pub(super) fn shade_tile(
                             continue;
                         }
                         ShadingMode::Gouraud => {
-                            let c = stored4(lerp3x4(&cache.c, b1, b2));
+                            let c = stored4(lerp3x4(&cache.c4, b1, b2));
                             color.put4(start, &c, gid);
                             shaded += GROUP;
                             continue;
@@ -780,7 +798,9 @@ impl Sink<'_, '_> {
 
     /// Stores the four colours `c` (channel lanes) of samples `k..k + 4` (one row) where
     /// `ids` shows a covered sample.
-    #[inline]
+    // Once per group on every path of pass 2; as a call its colours went through memory.
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
     fn put4(&mut self, k: usize, c: &[Vec4; 3], ids: &[u32; GROUP]) {
         if let Some(px) = &mut self.rgba {
             let t = Mat4::from_cols(c[0], c[1], c[2], Vec4::ONE).transpose();
