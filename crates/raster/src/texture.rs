@@ -749,6 +749,10 @@ mod tests {
         assert!(!c.is_data());
         assert_eq!(c.mean().x, lin(188));
         assert_eq!(linear_to_srgb8(0.5), 188);
+        // The same bytes given directly make the same texture.
+        let bytes = vec![[0, 51, 255, 255], [255, 153, 255, 0]];
+        assert_eq!(Texture::from_data8(2, 1, bytes, r, r).unwrap(), t);
+        assert!(Texture::from_data8(2, 2, [[0; 4]], r, r).is_err());
     }
 
     #[test]
