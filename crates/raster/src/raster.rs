@@ -23,21 +23,21 @@ pub(crate) const FORWARD: u32 = u32::MAX - 1;
 pub(crate) const GBUFFER: u32 = 1 << 31;
 
 /// Forward Phong's per-sample points, written by pass 1 where the depth test passes and read
-/// by pass 2: position, normal (not yet renormalized) and tint, channel by channel, so that
-/// four neighbouring samples load as one vector.
+/// by pass 2: position, normal (not yet renormalized) and tint, one vector a sample (`w` is
+/// 0), so that pass 1 stores each with one write and pass 2 transposes four neighbours.
 #[derive(Debug, Default)]
 pub(crate) struct GBuffer {
-    pub p: [Vec<f32>; 3],
-    pub n: [Vec<f32>; 3],
-    pub t: [Vec<f32>; 3],
+    pub p: Vec<Vec4>,
+    pub n: Vec<Vec4>,
+    pub t: Vec<Vec4>,
 }
 
 impl GBuffer {
     /// Room for `n` samples; contents are not cleared (only covered samples are read).
     fn reserve(&mut self, n: usize) {
-        for v in self.p.iter_mut().chain(&mut self.n).chain(&mut self.t) {
+        for v in [&mut self.p, &mut self.n, &mut self.t] {
             if v.len() < n {
-                v.resize(n, 0.0);
+                v.resize(n, Vec4::ZERO);
             }
         }
     }

@@ -356,11 +356,18 @@ pub(super) fn gouraud_sample(c: &[Vec3A; 3], a: Vec4) -> Vec4 {
 /// test with the operations of the deferred path ([`ShadeCache::phong_point`]), so that both
 /// give the same bits.
 pub(super) struct ForwardPhong {
-    p: [Vec3A; 3],
-    n: [Vec3A; 3],
-    c: Option<[Vec3A; 3]>,
+    p: [Vec4; 3],
+    n: [Vec4; 3],
+    c: Option<[Vec4; 3]>,
     /// The samples' id: [`GBUFFER`] plus the material's slot.
     pub id: u32,
+}
+
+/// [`edges`] in four lanes, `w` = 0 (the same operations on `x`, `y`, `z`, so the same bits).
+#[inline]
+fn edges4(v: [Vec3; 3]) -> [Vec4; 3] {
+    let v = map3(v, |v| v.extend(0.0));
+    [v[0], v[1] - v[0], v[2] - v[0]]
 }
 
 impl ForwardPhong {
@@ -373,11 +380,9 @@ impl ForwardPhong {
             None => mesh.face_materials[face as usize],
         };
         Self {
-            p: edges(map3(tri, |v| mesh.positions[v as usize].into())),
-            n: edges(map3(tri, |v| mesh.normals[v as usize].into())),
-            c: mesh
-                .colors
-                .map(|c| edges(map3(tri, |v| c[v as usize].into()))),
+            p: edges4(map3(tri, |v| mesh.positions[v as usize])),
+            n: edges4(map3(tri, |v| mesh.normals[v as usize])),
+            c: mesh.colors.map(|c| edges4(map3(tri, |v| c[v as usize]))),
             id: GBUFFER + info.slot_base + index,
         }
     }
@@ -389,17 +394,11 @@ impl ForwardPhong {
     pub(super) fn write(&self, g: &mut GBuffer, i: usize, a: Vec4) {
         let inv_q = 1.0 / a.w;
         let (b1, b2) = (a.y * inv_q, a.z * inv_q);
-        let p = lerp3(&self.p, b1, b2);
-        let n = lerp3(&self.n, b1, b2);
-        for c in 0..3 {
-            g.p[c][i] = p[c];
-            g.n[c][i] = n[c];
-        }
+        let lerp = |e: &[Vec4; 3]| e[0] + e[1] * b1 + e[2] * b2;
+        g.p[i] = lerp(&self.p);
+        g.n[i] = lerp(&self.n);
         if let Some(col) = &self.c {
-            let t = lerp3(col, b1, b2);
-            for c in 0..3 {
-                g.t[c][i] = t[c];
-            }
+            g.t[i] = lerp(col);
         }
     }
 }
@@ -408,7 +407,7 @@ impl ForwardPhong {
 #[inline]
 fn shade_gbuffer(f: &Frame<'_, '_>, g: &GBuffer, id: u32, k: usize) -> Vec3 {
     let slot = &f.slots[(id - GBUFFER) as usize];
-    let at = |v: &[Vec<f32>; 3]| Vec3::new(v[0][k], v[1][k], v[2][k]);
+    let at = |v: &[Vec4]| v[k].truncate();
     let m = if slot.tinted {
         tinted(&slot.material, at(&g.t))
     } else {
@@ -641,15 +640,18 @@ pub(super) fn shade_tile(
             if uniform && id == EMPTY {
                 continue;
             }
-            // Forward Phong: the points are in the G-buffer, in channel lanes already.
+            // Forward Phong: the points are in the G-buffer, a transpose from channel lanes.
             if batched
                 && id >= GBUFFER
                 && let Some(slot) = gbuffer_slot(gid)
             {
                 let slot = &f.slots[slot];
                 let lane = open_group(gathered, &mut nb, slot.key, &slot.material, start);
-                let load =
-                    |v: &[Vec<f32>; 3]| map3([0, 1, 2], |c| Vec4::from_slice(&v[c][start..g0]));
+                let load = |v: &[Vec4]| {
+                    let m = Mat4::from_cols(v[start], v[start + 1], v[start + 2], v[start + 3])
+                        .transpose();
+                    [m.x_axis, m.y_axis, m.z_axis]
+                };
                 let t = if slot.tinted {
                     load(&gbuf.t)
                 } else {
