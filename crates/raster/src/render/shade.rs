@@ -372,7 +372,9 @@ fn edges4(v: [Vec3; 3]) -> [Vec4; 3] {
 
 impl ForwardPhong {
     /// A triangle of mesh `m` with corners `tri`, of source polygon `face`.
-    #[inline]
+    // Once per small triangle in pass 1; as a call its corners went through memory.
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
     pub(super) fn new(f: &Frame<'_, '_>, m: usize, tri: [u32; 3], face: u32) -> Self {
         let (mesh, info) = (&f.meshes[m], f.info[m]);
         let index = match info.uniform {
