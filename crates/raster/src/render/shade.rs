@@ -574,8 +574,9 @@ fn lerp3x4(e: &Splat, b1: Vec4, b2: Vec4) -> [Vec4; 3] {
     map3([0, 1, 2], |c| e[0][c] + e[1][c] * b1 + e[2][c] * b2)
 }
 
-/// Pass 2 of one tile: the colour of each visible sample into `s.color` (or, with `direct`,
-/// into its pixel of the framebuffer), each shaded once.
+/// Pass 2 of one tile: the colour of each visible sample into `s.color`, each shaded once;
+/// with `to_pixels` (one sample per pixel, nothing blended) instead into the tile's pixels
+/// `s.rgba`, alpha 1, and the background (alpha 0) at the empty samples.
 /// Returns the number of samples shaded.
 ///
 /// The tile is walked in groups of four neighbouring samples of a row. A group whose samples
