@@ -452,6 +452,16 @@ fn output_is_independent_of_threads_and_tiles() {
         vec![[0, 1, 2]],
         Material::default(),
     );
+    // A wall behind both, facing the camera, so that every tile has covered samples.
+    let wall = Geo::triangles(
+        vec![
+            Vec3::new(-100.0, -100.0, -30.0),
+            Vec3::new(100.0, -100.0, -30.0),
+            Vec3::new(0.0, 100.0, -30.0),
+        ],
+        vec![[0, 1, 2]],
+        Material::grey(0.3, 0.5, 0.2, 8.0),
+    );
     let camera = Camera {
         eye: Vec3::new(0.4, 0.3, 3.0),
         near: 1.5,
@@ -462,11 +472,15 @@ fn output_is_independent_of_threads_and_tiles() {
         lights: vec![Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE)],
         ..Lighting::default()
     };
-    for shading in [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong] {
+    // One sample per pixel takes the copy resolve (tile pixels streamed out), two the
+    // averaging one. 150 columns leave a last column of tiles 6 or 22 samples wide, whose
+    // rows end in a partial group of samples, at different places for each tile size.
+    let modes = [ShadingMode::Flat, ShadingMode::Gouraud, ShadingMode::Phong];
+    for (shading, samples) in modes.into_iter().flat_map(|m| [(m, 1), (m, 2)]) {
         let s = Settings {
             width: 150,
             height: 101,
-            samples: 2,
+            samples,
             shading,
             cull_backfaces: true,
             ..Settings::default()
@@ -481,13 +495,19 @@ fn output_is_independent_of_threads_and_tiles() {
                 if let Some((w, h)) = tile {
                     r.set_tile_size(w, h);
                 }
-                r.render(&camera, &lighting, &[sphere.mesh(), ground.mesh()], &s)
-                    .unwrap()
-                    .clone()
+                r.render(
+                    &camera,
+                    &lighting,
+                    &[sphere.mesh(), ground.mesh(), wall.mesh()],
+                    &s,
+                )
+                .unwrap()
+                .clone()
             })
         };
         let reference = render(1, None);
-        assert!(reference.pixels().iter().filter(|p| p[3] > 0.0).count() > 3000);
+        let covered = reference.pixels().iter().filter(|p| p[3] > 0.0).count();
+        assert_eq!(covered, 150 * 101, "the wall covers every pixel");
         for (threads, tile) in [
             (2, None),
             (2, Some((8, 8))),
@@ -496,7 +516,7 @@ fn output_is_independent_of_threads_and_tiles() {
         ] {
             assert!(
                 render(threads, tile) == reference,
-                "{shading:?} threads {threads} tile {tile:?}"
+                "{shading:?} {samples} samples, threads {threads} tile {tile:?}"
             );
         }
     }
