@@ -122,25 +122,26 @@ const BUCKETS: usize = 4096;
 
 /// The tables of [`linear_to_srgb8`].
 struct Srgb8Encoder {
-    /// `least[k]`: the least `f32` in `[0, 1]` that [`srgb8_by_formula`] rounds to `k` or more.
-    least: [f32; 256],
+    /// `least[k]`: the least `f32` in `[0, 1]` that [`srgb8_by_formula`] rounds to `k` or more;
+    /// `least[256]` is infinite (no code above 255).
+    least: [f32; 257],
     /// `start[i]`: the code of `i / BUCKETS`.
     start: [u8; BUCKETS],
 }
 
 impl Srgb8Encoder {
     /// [`linear_to_srgb8`] of `l`.
+    ///
+    /// A bucket holds at most one code boundary, so the start needs at most one step up; and
+    /// `l * BUCKETS` can round into the next bucket only within an ulp of its edge, so at most
+    /// one step down. Both steps are comparisons, not branches.
     #[inline]
     fn code(&self, l: f32) -> u8 {
         let l = clamp_unit(l);
-        let mut code = self.start[((l * BUCKETS as f32) as usize).min(BUCKETS - 1)];
-        while code < 255 && l >= self.least[usize::from(code) + 1] {
-            code += 1;
-        }
-        while code > 0 && l < self.least[usize::from(code)] {
-            code -= 1;
-        }
-        code
+        let mut code = usize::from(self.start[((l * BUCKETS as f32) as usize).min(BUCKETS - 1)]);
+        code -= usize::from(l < self.least[code]);
+        code += usize::from(l >= self.least[code + 1]);
+        code as u8
     }
 }
 
@@ -148,8 +149,10 @@ static SRGB8_ENCODER: LazyLock<Srgb8Encoder> = LazyLock::new(|| {
     // Bisection over the bit patterns, which order non-negative floats as their values.
     let least = std::array::from_fn(|k| {
         let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
-        if k == 0 {
-            return 0.0;
+        match k {
+            0 => return 0.0,
+            256 => return f32::INFINITY,
+            _ => {}
         }
         while hi - lo > 1 {
             let mid = lo + (hi - lo) / 2;
@@ -324,6 +327,7 @@ impl Texture {
             &SRGB_TO_LINEAR
         };
         let srgb8 = &*SRGB8_ENCODER;
+        let unorm = &*UNORM_TO_LINEAR;
         let encode = |l: f32| if data { unorm8(l) } else { srgb8.code(l) };
         let mut levels = vec![base];
         loop {
@@ -333,24 +337,30 @@ impl Texture {
             }
             let (w, h) = ((src.width / 2).max(1), (src.height / 2).max(1));
             let mut texels = Vec::with_capacity(w as usize * h as usize);
+            // The source texels `first..=last` of destination texel `d` along one axis.
             let span = |d: u32, dst: u32, src: u32| {
                 let first = (d * 2).min(src - 1);
                 let last = if d + 1 == dst { src - 1 } else { d * 2 + 1 };
-                first..=last.min(src - 1)
+                (first as usize, last.min(src - 1) as usize)
             };
+            let decode = |t: &[u8; 4]| {
+                Vec4::new(
+                    lut[usize::from(t[0])],
+                    lut[usize::from(t[1])],
+                    lut[usize::from(t[2])],
+                    unorm[usize::from(t[3])],
+                )
+            };
+            let sw = src.width as usize;
             for y in 0..h {
+                let (y0, y1) = span(y, h, src.height);
                 for x in 0..w {
+                    let (x0, x1) = span(x, w, src.width);
                     let mut sum = Vec4::ZERO;
                     let mut count = 0.0;
-                    for sy in span(y, h, src.height) {
-                        for sx in span(x, w, src.width) {
-                            let t = src.texels[(sy * src.width + sx) as usize];
-                            sum += Vec4::new(
-                                lut[t[0] as usize],
-                                lut[t[1] as usize],
-                                lut[t[2] as usize],
-                                f32::from(t[3]) / 255.0,
-                            );
+                    for row in src.texels[y0 * sw..(y1 + 1) * sw].chunks_exact(sw) {
+                        for t in &row[x0..=x1] {
+                            sum += decode(t);
                             count += 1.0;
                         }
                     }
