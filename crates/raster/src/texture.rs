@@ -9,6 +9,7 @@
 use std::sync::LazyLock;
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
+use rayon::prelude::*;
 
 /// How texture coordinates outside `[0, 1]` are mapped back (glTF sampler `wrapS`/`wrapT`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -115,6 +116,9 @@ fn clamp_unit(l: f32) -> f32 {
         0.0
     }
 }
+
+/// Rows of a mip level built by one rayon task at least.
+const MIP_ROWS_PER_TASK: usize = 16;
 
 /// Starting codes of [`linear_to_srgb8`]: one per `1 / BUCKETS` of the linear range, fewer
 /// than one code apart where the curve is steepest (255 * 12.92 codes per unit near 0).
@@ -336,7 +340,6 @@ impl Texture {
                 break;
             }
             let (w, h) = ((src.width / 2).max(1), (src.height / 2).max(1));
-            let mut texels = Vec::with_capacity(w as usize * h as usize);
             // The source texels `first..=last` of destination texel `d` along one axis.
             let span = |d: u32, dst: u32, src: u32| {
                 let first = (d * 2).min(src - 1);
@@ -352,22 +355,29 @@ impl Texture {
                 )
             };
             let sw = src.width as usize;
-            for y in 0..h {
-                let (y0, y1) = span(y, h, src.height);
-                for x in 0..w {
-                    let (x0, x1) = span(x, w, src.width);
-                    let mut sum = Vec4::ZERO;
-                    let mut count = 0.0;
-                    for row in src.texels[y0 * sw..(y1 + 1) * sw].chunks_exact(sw) {
-                        for t in &row[x0..=x1] {
-                            sum += decode(t);
-                            count += 1.0;
+            // Rows in parallel (a scene's textures are decoded in parallel too, but a few big
+            // ones would leave a core idle); each texel depends on its sources only.
+            let mut texels = vec![[0u8; 4]; w as usize * h as usize];
+            texels
+                .par_chunks_mut(w as usize)
+                .with_min_len(MIP_ROWS_PER_TASK)
+                .enumerate()
+                .for_each(|(y, out)| {
+                    let (y0, y1) = span(y as u32, h, src.height);
+                    for (x, o) in out.iter_mut().enumerate() {
+                        let (x0, x1) = span(x as u32, w, src.width);
+                        let mut sum = Vec4::ZERO;
+                        let mut count = 0.0;
+                        for row in src.texels[y0 * sw..(y1 + 1) * sw].chunks_exact(sw) {
+                            for t in &row[x0..=x1] {
+                                sum += decode(t);
+                                count += 1.0;
+                            }
                         }
+                        let m = sum / count;
+                        *o = [encode(m.x), encode(m.y), encode(m.z), unorm8(m.w)];
                     }
-                    let m = sum / count;
-                    texels.push([encode(m.x), encode(m.y), encode(m.z), unorm8(m.w)]);
-                }
-            }
+                });
             levels.push(Level {
                 width: w,
                 height: h,
