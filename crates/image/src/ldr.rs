@@ -153,9 +153,7 @@ pub struct Rgba8 {
 /// # Ok::<(), illum_image::ImageError>(())
 /// ```
 pub fn read_rgba8(path: &Path) -> Result<Rgba8, ImageError> {
-    let bytes = read_file(path)?;
-    let decoded = load_at(&bytes, path)?;
-    Ok(rgba8_of(decoded))
+    Ok(rgba8_of(load_at(&read_file(path)?, path)?))
 }
 
 /// Decodes a PNG or JPEG held in memory to its bytes; see [`read_rgba8`].

@@ -77,6 +77,14 @@ mod render;
 mod stream;
 mod texture;
 
+use glam::Vec3;
+use illum_lighting::{Incidence, Material};
+
+pub use camera::Camera;
+pub use maps::{MetalRough, metallic_roughness};
+pub use render::Renderer;
+pub use texture::{MAX_TEXTURE_SIZE, Texture, TextureError, WrapMode};
+
 /// `[f(a), f(b), f(c)]`, spelled out: in the big functions of the hot paths `array::map` is
 /// compiled to a call (measured: the vertex stage took twice as long with it).
 #[allow(clippy::inline_always)]
@@ -93,14 +101,6 @@ pub(crate) fn map4<T, U>(v: [T; 4], f: impl Fn(T) -> U) -> [U; 4] {
     let [a, b, c, d] = v;
     [f(a), f(b), f(c), f(d)]
 }
-
-use glam::Vec3;
-use illum_lighting::{Incidence, Material};
-
-pub use camera::Camera;
-pub use maps::{MetalRough, metallic_roughness};
-pub use render::Renderer;
-pub use texture::{MAX_TEXTURE_SIZE, Texture, TextureError, WrapMode};
 
 /// How a polygon's colour varies across it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -130,7 +130,7 @@ impl Grid {
 }
 
 /// `v / d` for `d > 0`: a shift for the usual power-of-two tile sizes (the four divisions per
-/// triangle were a third of the binning; pass 2 splits sample indices into rows the same way).
+/// triangle were a third of the binning).
 #[inline]
 fn div(v: usize, d: usize) -> usize {
     if d.is_power_of_two() {

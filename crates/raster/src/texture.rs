@@ -85,13 +85,23 @@ static SRGB_TO_LINEAR: LazyLock<[f32; 256]> = LazyLock::new(|| {
 static UNORM_TO_LINEAR: LazyLock<[f32; 256]> =
     LazyLock::new(|| std::array::from_fn(|v| v as f32 / 255.0));
 
+/// The byte-to-linear table of RGB channels: linear bytes for data textures, sRGB otherwise.
+#[inline]
+fn byte_to_linear(data: bool) -> &'static [f32; 256] {
+    if data {
+        &UNORM_TO_LINEAR
+    } else {
+        &SRGB_TO_LINEAR
+    }
+}
+
 /// Linear to the nearest sRGB byte (the inverse of [`SRGB_TO_LINEAR`], clamped to `[0, 1]`):
 /// `round(255 V)` with `V = 12.92 L` up to `L = 0.0031308`, `1.055 L^(1/2.4) - 0.055` above.
 ///
 /// Equal to [`srgb8_by_formula`] (which a mip chain of 2048 x 2048 texels would call 4 million
 /// times a channel, `powf` and `roundf` each), from the least linear value of each code: the
 /// formula is monotonic, so the code of `L` is the last code whose least value is at most `L`,
-/// found from a table of [`BUCKETS`] starting codes in one or two steps.
+/// found from a table of [`BUCKETS`] starting codes and one comparison each way.
 fn linear_to_srgb8(l: f32) -> u8 {
     SRGB8_ENCODER.code(l)
 }
@@ -116,9 +126,6 @@ fn clamp_unit(l: f32) -> f32 {
         0.0
     }
 }
-
-/// Rows of a mip level built by one rayon task at least.
-const MIP_ROWS_PER_TASK: usize = 16;
 
 /// Starting codes of [`linear_to_srgb8`]: one per `1 / BUCKETS` of the linear range, fewer
 /// than one code apart where the curve is steepest (255 * 12.92 codes per unit near 0).
@@ -177,6 +184,9 @@ static SRGB8_ENCODER: LazyLock<Srgb8Encoder> = LazyLock::new(|| {
 fn unorm8(a: f32) -> u8 {
     (f64::from(clamp_unit(a) * 255.0) + 0.5) as u8
 }
+
+/// Rows of a mip level built by one rayon task at least.
+const MIP_ROWS_PER_TASK: usize = 16;
 
 /// One level of the chain: RGB bytes (sRGB, or linear for data textures) and linear alpha,
 /// row 0 first.
@@ -299,11 +309,7 @@ impl Texture {
     /// The byte-to-linear table of the RGB channels.
     #[inline]
     fn lut(&self) -> &'static [f32; 256] {
-        if self.data {
-            &UNORM_TO_LINEAR
-        } else {
-            &SRGB_TO_LINEAR
-        }
+        byte_to_linear(self.data)
     }
 
     /// Checks that `texels` holds `width x height` texels, then builds the chain down to 1 x 1:
@@ -325,11 +331,7 @@ impl Texture {
             height,
             texels,
         };
-        let lut: &[f32; 256] = if data {
-            &UNORM_TO_LINEAR
-        } else {
-            &SRGB_TO_LINEAR
-        };
+        let lut = byte_to_linear(data);
         let srgb8 = &*SRGB8_ENCODER;
         let unorm = &*UNORM_TO_LINEAR;
         let encode = |l: f32| if data { unorm8(l) } else { srgb8.code(l) };

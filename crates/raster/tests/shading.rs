@@ -682,9 +682,23 @@ fn flat_polygons_one_colour_each() {
     assert_eq!(r.stats().triangles_drawn, 2);
 }
 
-/// Every light visible: the visibility hook's sample-by-sample path.
-/// The pixels of `geo` rendered with `surface`, which (texture-less) sends every triangle down
-/// the deferred path of pass 2.
+/// The pixels of `meshes` rendered with `surfaces`; a texture-less surface sends its mesh's
+/// triangles down the deferred path of pass 2, `None` lets them take the forward one.
+fn textured_pixels(
+    r: &mut Renderer,
+    camera: &Camera,
+    lighting: &Lighting,
+    meshes: &[DrawMesh<'_>],
+    surfaces: &[Option<illum_raster::Surface<'_>>],
+    s: &Settings,
+) -> Vec<[f32; 4]> {
+    r.render_textured(camera, lighting, meshes, surfaces, s, None)
+        .unwrap()
+        .pixels()
+        .to_vec()
+}
+
+/// [`textured_pixels`] of one mesh, all of it deferred.
 fn deferred_pixels(
     r: &mut Renderer,
     camera: &Camera,
@@ -693,10 +707,7 @@ fn deferred_pixels(
     surface: illum_raster::Surface<'_>,
     s: &Settings,
 ) -> Vec<[f32; 4]> {
-    r.render_textured(camera, lighting, &[geo.mesh()], &[Some(surface)], s, None)
-        .unwrap()
-        .pixels()
-        .to_vec()
+    textured_pixels(r, camera, lighting, &[geo.mesh()], &[Some(surface)], s)
 }
 
 /// Asserts that two images are equal to the bit, naming the first pixel that is not.
@@ -711,6 +722,7 @@ fn assert_same_bits(a: &[[f32; 4]], b: &[[f32; 4]], what: &str) {
     }
 }
 
+/// Every light visible: the visibility hook's sample-by-sample path.
 struct AllVisible;
 
 impl Visibility for AllVisible {
@@ -878,31 +890,11 @@ fn forward_and_deferred_meshes_mix_to_the_bit() {
         let mut r = Renderer::new();
         // The forward mesh second, so that its samples' ids start past the first's slots.
         let meshes = [b.mesh(), a.mesh()];
-        let mixed = r
-            .render_textured(
-                &camera,
-                &lighting,
-                &meshes,
-                &[Some(surface(&none1, &cut1)), None],
-                &s,
-                None,
-            )
-            .unwrap()
-            .pixels()
-            .to_vec();
+        let b_deferred = Some(surface(&none1, &cut1));
+        let mixed = textured_pixels(&mut r, &camera, &lighting, &meshes, &[b_deferred, None], &s);
         let shaded = r.stats().samples_shaded;
-        let deferred = r
-            .render_textured(
-                &camera,
-                &lighting,
-                &meshes,
-                &[Some(surface(&none1, &cut1)), Some(surface(&none2, &cut2))],
-                &s,
-                None,
-            )
-            .unwrap()
-            .pixels()
-            .to_vec();
+        let both_deferred = [b_deferred, Some(surface(&none2, &cut2))];
+        let deferred = textured_pixels(&mut r, &camera, &lighting, &meshes, &both_deferred, &s);
         assert_eq!(r.stats().samples_shaded, shaded);
         assert!(
             shaded > (w * h * samples * samples) as usize / 3,

@@ -363,11 +363,11 @@ pub(super) struct ForwardPhong {
     pub id: u32,
 }
 
-/// [`edges`] in four lanes, `w` = 0 (the same operations on `x`, `y`, `z`, so the same bits).
+/// [`edges`] of three points as vectors with `w` = 0 (the same operations on `x`, `y`, `z`,
+/// so the same bits as in `Vec3A`).
 #[inline]
 fn edges4(v: [Vec3; 3]) -> [Vec4; 3] {
-    let v = map3(v, |v| v.extend(0.0));
-    [v[0], v[1] - v[0], v[2] - v[0]]
+    edges(map3(v, |v| v.extend(0.0)))
 }
 
 impl ForwardPhong {
@@ -429,7 +429,7 @@ fn gbuffer_slot(gid: &[u32; GROUP]) -> Option<usize> {
 
 /// A triangle's corner values as `[v0, v1 - v0, v2 - v0]`, the form [`lerp3`] interpolates.
 #[inline]
-fn edges(v: [Vec3A; 3]) -> [Vec3A; 3] {
+fn edges<V: Copy + std::ops::Sub<Output = V>>(v: [V; 3]) -> [V; 3] {
     [v[0], v[1] - v[0], v[2] - v[0]]
 }
 
@@ -558,11 +558,17 @@ fn stored4(c: [Vec4; 3]) -> [Vec4; 3] {
     map3(c, |v| Vec4::select(finite, v.clamp(-cap, cap), Vec4::ZERO))
 }
 
+/// Four vectors in channel lanes: row `c` of the result holds component `c` of `v[0..4]`.
+#[inline]
+fn transpose4(v: [Vec4; GROUP]) -> Mat4 {
+    Mat4::from_cols(v[0], v[1], v[2], v[3]).transpose()
+}
+
 /// The barycentrics `(b1, b2)` of four samples from their `(z, b1/w, b2/w, 1/w)`, as
 /// [`ShadeCache::weights`] computes them lane by lane.
 #[inline]
 fn weights4(a: &[Vec4; GROUP]) -> (Vec4, Vec4) {
-    let t = Mat4::from_cols(a[0], a[1], a[2], a[3]).transpose();
+    let t = transpose4(*a);
     let inv_q = Vec4::ONE / t.w_axis;
     (t.y_axis * inv_q, t.z_axis * inv_q)
 }
@@ -633,7 +639,7 @@ pub(super) fn shade_tile(
             let start = g0;
             g0 += GROUP;
             if g0 > row_end {
-                // A tile narrower than a multiple of four: its last group, sample by sample.
+                // A row whose width is not a multiple of four: its last samples one by one.
                 shaded += shade_samples(f, caches, gbuf, color, ids, zpq, start..row_end);
                 continue;
             }
@@ -643,7 +649,7 @@ pub(super) fn shade_tile(
             if uniform && id == EMPTY {
                 continue;
             }
-            // Forward Phong: the points are in the G-buffer, a transpose from channel lanes.
+            // Forward Phong: the points are in the G-buffer, one vector a sample.
             if batched
                 && id >= GBUFFER
                 && let Some(slot) = gbuffer_slot(gid)
@@ -651,8 +657,7 @@ pub(super) fn shade_tile(
                 let slot = &f.slots[slot];
                 let lane = open_group(gathered, &mut nb, slot.key, &slot.material, start);
                 let load = |v: &[Vec4]| {
-                    let m = Mat4::from_cols(v[start], v[start + 1], v[start + 2], v[start + 3])
-                        .transpose();
+                    let m = transpose4(v[start..g0].try_into().unwrap());
                     [m.x_axis, m.y_axis, m.z_axis]
                 };
                 let t = if slot.tinted {
@@ -673,7 +678,7 @@ pub(super) fn shade_tile(
             let za: &[Vec4; GROUP] = zpq[start..g0].try_into().unwrap();
             // Shaded forward in pass 1 (untextured Gouraud): the colours are in `zpq.yzw`.
             if uniform && id == FORWARD {
-                let t = Mat4::from_cols(za[0], za[1], za[2], za[3]).transpose();
+                let t = transpose4(*za);
                 color.put4(start, &stored4([t.y_axis, t.z_axis, t.w_axis]), gid);
                 continue;
             }
@@ -808,7 +813,7 @@ impl Sink<'_, '_> {
     #[inline(always)]
     fn put4(&mut self, k: usize, c: &[Vec4; 3], ids: &[u32; GROUP]) {
         if let Some(px) = &mut self.rgba {
-            let t = Mat4::from_cols(c[0], c[1], c[2], Vec4::ONE).transpose();
+            let t = transpose4([c[0], c[1], c[2], Vec4::ONE]);
             let cols = [t.x_axis, t.y_axis, t.z_axis, t.w_axis];
             let out: &mut [[f32; 4]; GROUP] = (&mut px[k..k + GROUP]).try_into().unwrap();
             for lane in 0..GROUP {
@@ -913,13 +918,12 @@ fn gather_lanes(
     let cache = &caches[way(gid[first])];
     let lane = open_group(gathered, nb, cache.material_key, &cache.material, g0);
     let pts = &mut gathered[*nb - 1].points;
-    let columns = |v: [Vec4; GROUP]| Mat4::from_cols(v[0], v[1], v[2], v[3]).transpose();
     let xyz = |m: Mat4| [m.x_axis, m.y_axis, m.z_axis];
-    let p = xyz(columns(map4(lanes, |l| l.0.extend(0.0))));
-    let n = xyz(columns(map4(lanes, |l| l.1.extend(0.0))));
+    let p = xyz(transpose4(map4(lanes, |l| l.0.extend(0.0))));
+    let n = xyz(transpose4(map4(lanes, |l| l.1.extend(0.0))));
     // Untinted lanes have t = 1 (what `point_at` returns): no transpose for them.
     let t = if tinted {
-        xyz(columns(map4(lanes, |l| l.2.extend(0.0))))
+        xyz(transpose4(map4(lanes, |l| l.2.extend(0.0))))
     } else {
         [Vec4::ONE; 3]
     };
