@@ -39,6 +39,48 @@ impl WrapMode {
         };
         j as u32
     }
+
+    /// [`WrapMode::apply`] of `i` and of `i + 1` (saturating), the two columns (or rows) a
+    /// bilinear sample reads, without a division when `i` is inside the level or one level
+    /// width to its left (every sample of coordinates in `[0, 1]`).
+    // Twice a bilinear sample; as a call it was a tenth of one.
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
+    fn pair(self, i: i64, size: u32) -> (u32, u32) {
+        let n = i64::from(size);
+        match self {
+            Self::Repeat if i < i64::MAX => {
+                let a = if (0..n).contains(&i) {
+                    i
+                } else if (-n..0).contains(&i) {
+                    i + n
+                } else {
+                    i.rem_euclid(n)
+                };
+                let b = if a + 1 == n { 0 } else { a + 1 };
+                (a as u32, b as u32)
+            }
+            Self::ClampToEdge => (
+                i.clamp(0, n - 1) as u32,
+                i.saturating_add(1).clamp(0, n - 1) as u32,
+            ),
+            _ => (self.apply(i, size), self.apply(i.saturating_add(1), size)),
+        }
+    }
+}
+
+/// `floor(x)` for finite `x`, bit for bit (`-0.0` stays `-0.0`), without a call: baseline
+/// x86-64 has no rounding instruction, so `f32::floor` is a call into libm, and a bilinear
+/// sample takes two.
+#[inline]
+fn floor(x: f32) -> f32 {
+    // From 2^23 up every f32 is an integer.
+    if x.abs() < 8_388_608.0 {
+        let t = (x as i32 as f32).copysign(x);
+        if t > x { t - 1.0 } else { t }
+    } else {
+        x
+    }
 }
 
 /// What is wrong with a texture's input.
@@ -81,9 +123,17 @@ static SRGB_TO_LINEAR: LazyLock<[f32; 256]> = LazyLock::new(|| {
     })
 });
 
-/// A byte as a linear unorm value `b / 255`, the decoding of [`Texture::from_linear_data`].
-static UNORM_TO_LINEAR: LazyLock<[f32; 256]> =
-    LazyLock::new(|| std::array::from_fn(|v| v as f32 / 255.0));
+/// A byte as a linear unorm value `b / 255`, the decoding of [`Texture::from_linear_data`]
+/// and of every alpha byte (a division a texel cost a fifth of a bilinear sample).
+static UNORM_TO_LINEAR: [f32; 256] = {
+    let mut t = [0.0; 256];
+    let mut v = 0;
+    while v < 256 {
+        t[v] = v as f32 / 255.0;
+        v += 1;
+    }
+    t
+};
 
 /// The byte-to-linear table of RGB channels: linear bytes for data textures, sRGB otherwise.
 #[inline]
@@ -93,6 +143,17 @@ fn byte_to_linear(data: bool) -> &'static [f32; 256] {
     } else {
         &SRGB_TO_LINEAR
     }
+}
+
+/// A stored texel as linear RGBA: RGB through `lut` ([`byte_to_linear`]), alpha `b / 255`.
+#[inline]
+fn decode(t: [u8; 4], lut: &[f32; 256]) -> Vec4 {
+    Vec4::new(
+        lut[t[0] as usize],
+        lut[t[1] as usize],
+        lut[t[2] as usize],
+        UNORM_TO_LINEAR[t[3] as usize],
+    )
 }
 
 /// Linear to the nearest sRGB byte (the inverse of [`SRGB_TO_LINEAR`], clamped to `[0, 1]`):
@@ -333,7 +394,7 @@ impl Texture {
         };
         let lut = byte_to_linear(data);
         let srgb8 = &*SRGB8_ENCODER;
-        let unorm = &*UNORM_TO_LINEAR;
+        let unorm = &UNORM_TO_LINEAR;
         let encode = |l: f32| if data { unorm8(l) } else { srgb8.code(l) };
         let mut levels = vec![base];
         loop {
@@ -431,36 +492,29 @@ impl Texture {
         let l = &self.levels[level.min(self.levels.len() - 1)];
         let i = self.wrap_s.apply(x, l.width);
         let j = self.wrap_t.apply(y, l.height);
-        let t = l.texels[(j * l.width + i) as usize];
-        let lut = self.lut();
-        Vec4::new(
-            lut[t[0] as usize],
-            lut[t[1] as usize],
-            lut[t[2] as usize],
-            f32::from(t[3]) / 255.0,
-        )
+        decode(l.texels[(j * l.width + i) as usize], self.lut())
     }
 
     /// Bilinear sample of one level: with `x = u w - 1/2`, `y = v h - 1/2`,
     /// `T = (1-fx)(1-fy) t00 + fx (1-fy) t10 + (1-fx) fy t01 + fx fy t11` over the four texels
-    /// around `(x, y)`, each index wrapped on its own. Non-finite coordinates read texel 0.
+    /// around `(x, y)`, each index wrapped on its own (the texels [`Texture::texel`] gives).
+    /// Non-finite coordinates read texel 0.
     #[must_use]
     pub fn sample_level(&self, uv: Vec2, level: usize) -> Vec4 {
-        let level = level.min(self.levels.len() - 1);
-        let (w, h) = self.size(level);
+        let l = &self.levels[level.min(self.levels.len() - 1)];
         let finite = |v: f32| if v.is_finite() { v } else { 0.0 };
-        let x = finite(uv.x) * w as f32 - 0.5;
-        let y = finite(uv.y) * h as f32 - 0.5;
-        let (x0, y0) = (x.floor(), y.floor());
+        let x = finite(uv.x) * l.width as f32 - 0.5;
+        let y = finite(uv.y) * l.height as f32 - 0.5;
+        let (x0, y0) = (floor(x), floor(y));
         let (fx, fy) = (x - x0, y - y0);
         // Saturating casts: huge coordinates stay in range of the i64 wrap arithmetic.
-        let (ix, iy) = (x0 as i64, y0 as i64);
-        let t00 = self.texel(level, ix, iy);
-        let t10 = self.texel(level, ix.saturating_add(1), iy);
-        let t01 = self.texel(level, ix, iy.saturating_add(1));
-        let t11 = self.texel(level, ix.saturating_add(1), iy.saturating_add(1));
-        let top = t00.lerp(t10, fx);
-        let bottom = t01.lerp(t11, fx);
+        let (i0, i1) = self.wrap_s.pair(x0 as i64, l.width);
+        let (j0, j1) = self.wrap_t.pair(y0 as i64, l.height);
+        let (row0, row1) = ((j0 * l.width) as usize, (j1 * l.width) as usize);
+        let lut = self.lut();
+        let t = |k: usize| decode(l.texels[k], lut);
+        let top = t(row0 + i0 as usize).lerp(t(row0 + i1 as usize), fx);
+        let bottom = t(row1 + i0 as usize).lerp(t(row1 + i1 as usize), fx);
         top.lerp(bottom, fy)
     }
 
@@ -490,7 +544,7 @@ impl Texture {
     #[must_use]
     pub fn sample(&self, uv: Vec2, duv_dx: Vec2, duv_dy: Vec2) -> Vec4 {
         let lambda = self.lod(duv_dx, duv_dy);
-        let k = lambda.floor();
+        let k = floor(lambda);
         let f = lambda - k;
         let k = k as usize;
         let a = self.sample_level(uv, k);
@@ -885,6 +939,100 @@ mod tests {
         assert!(far_dx.length() > near_dx.length(), "{near_dx} {far_dx}");
         assert!(far_dy.length() > far_dx.length() * 1.5, "{far_dx} {far_dy}");
         assert!(near_dy.length() > near_dx.length(), "{near_dx} {near_dy}");
+    }
+
+    /// A 5 x 3 texture (odd sides, several levels) of distinct bytes and alphas.
+    fn odd(wrap_s: WrapMode, wrap_t: WrapMode) -> Texture {
+        let texels: Vec<[u8; 4]> = (0..15u8)
+            .map(|k| [k * 17, 255 - k * 13, k * 7 + 3, 40 + k * 11])
+            .collect();
+        Texture::from_srgb8(5, 3, texels, wrap_s, wrap_t).unwrap()
+    }
+
+    /// The bilinear sample as its formula says it: four [`Texture::texel`] reads, each index
+    /// wrapped on its own, and three lerps.
+    fn bilinear_by_texels(t: &Texture, uv: Vec2, level: usize) -> Vec4 {
+        let (w, h) = t.size(level);
+        let finite = |v: f32| if v.is_finite() { v } else { 0.0 };
+        let x = finite(uv.x) * w as f32 - 0.5;
+        let y = finite(uv.y) * h as f32 - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (ix, iy) = (x0 as i64, y0 as i64);
+        let (ix1, iy1) = (ix.saturating_add(1), iy.saturating_add(1));
+        let top = t.texel(level, ix, iy).lerp(t.texel(level, ix1, iy), fx);
+        let bottom = t.texel(level, ix, iy1).lerp(t.texel(level, ix1, iy1), fx);
+        top.lerp(bottom, fy)
+    }
+
+    #[test]
+    fn the_inline_floor_is_floor_to_the_bit() {
+        let mut values = vec![
+            -0.0,
+            0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.5,
+            -1.5,
+            8_388_607.5,
+            -8_388_607.5,
+        ];
+        values.extend([
+            8_388_608.0,
+            -8_388_608.0,
+            1e30,
+            -1e30,
+            f32::MIN_POSITIVE,
+            -1e-45,
+        ]);
+        for k in -3000..3000 {
+            values.extend(around(k as f32 * 0.25, 2));
+        }
+        for x in values {
+            assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "{x}");
+        }
+    }
+
+    #[test]
+    fn bilinear_reads_the_texels_its_formula_names() {
+        let modes = [
+            WrapMode::Repeat,
+            WrapMode::ClampToEdge,
+            WrapMode::MirroredRepeat,
+        ];
+        let mut uvs = vec![
+            Vec2::new(f32::NAN, 0.5),
+            Vec2::new(f32::INFINITY, -f32::INFINITY),
+        ];
+        uvs.extend([
+            Vec2::new(1e30, -1e30),
+            Vec2::new(3e18, -3e18),
+            Vec2::new(-0.0, 1.0),
+        ]);
+        for k in 0..4000 {
+            // From -3 to 3 in both directions, off the texel grid and on it.
+            let u = (k % 80) as f32 * 0.075 - 3.0;
+            let v = (k / 80) as f32 * 0.12 - 3.0;
+            uvs.extend([Vec2::new(u, v), Vec2::new(u.round() / 5.0, v.round() / 3.0)]);
+        }
+        for s in modes {
+            for t in modes {
+                let tex = odd(s, t);
+                for &uv in &uvs {
+                    for level in 0..tex.levels() {
+                        let want = bilinear_by_texels(&tex, uv, level);
+                        let got = tex.sample_level(uv, level);
+                        assert_eq!(
+                            got.to_array().map(f32::to_bits),
+                            want.to_array().map(f32::to_bits),
+                            "{uv} {s:?} {t:?} {level}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     proptest! {
