@@ -54,6 +54,9 @@ pub(super) struct ShadeCache {
     c4: Splat,
 }
 
+/// A sample's `(uv, d uv / dx, d uv / dy)`, [`UvSetup::at`].
+type UvAt = (glam::Vec2, glam::Vec2, glam::Vec2);
+
 /// A triangle's [`edges`] with each component splat into four lanes: `[edge][component]`.
 type Splat = [[Vec4; 3]; 3];
 
@@ -161,34 +164,42 @@ impl ShadeCache {
         self.tex_key = (m as u32, mat);
     }
 
-    /// The texture's linear RGB at a sample (white when untextured).
+    /// The texture's linear RGB at a sample with coordinates `uvd` ([`UvSetup::at`]; white
+    /// when untextured).
     #[inline]
-    fn texel(&self, f: &Frame<'_, '_>, a: Vec4) -> Vec3 {
+    fn texel(&self, f: &Frame<'_, '_>, (uv, dx, dy): UvAt) -> Vec3 {
         let tex = f.surfaces[self.tex_key.0 as usize]
             .as_ref()
             .and_then(|s| s.textures[self.tex_key.1 as usize]);
         match tex {
-            Some(tex) if self.textured => {
-                let (uv, dx, dy) = self.uv.at(a);
-                tex.sample(uv, dx, dy).truncate()
-            }
+            Some(tex) if self.textured => tex.sample(uv, dx, dy).truncate(),
             _ => Vec3::ONE,
         }
     }
 
-    /// The maps' part of a sample of a mapped material: the emission `E T_e(uv)`, and in
-    /// Phong mode the material of the metallic-roughness map for base colour tint `tint`.
+    /// A sample's texture coordinates and their derivatives, once for its texture and maps
+    /// (zero when untextured, where nothing reads them).
     #[inline]
-    fn maps(&self, f: &Frame<'_, '_>, a: Vec4, tint: Vec3) -> (Vec3, Option<Material>) {
+    fn uv_at(&self, a: Vec4) -> UvAt {
+        if self.textured {
+            self.uv.at(a)
+        } else {
+            UvAt::default()
+        }
+    }
+
+    /// The maps' part of a sample of a mapped material with coordinates `uvd`: the emission
+    /// `E T_e(uv)`, and in Phong mode the material of the metallic-roughness map for base
+    /// colour tint `tint`.
+    #[inline]
+    fn maps(&self, f: &Frame<'_, '_>, uvd: UvAt, tint: Vec3) -> (Vec3, Option<Material>) {
         let Some(surface) = f.surfaces[self.tex_key.0 as usize].as_ref() else {
             return (Vec3::ZERO, None);
         };
         let mat = self.tex_key.1 as usize;
-        let e = surface.emission(mat, || self.uv.at(a));
+        let e = surface.emission(mat, || uvd);
         let m = match f.settings.shading {
-            ShadingMode::Phong => surface
-                .metal_rough_of(mat)
-                .map(|mr| mr.at(tint, self.uv.at(a))),
+            ShadingMode::Phong => surface.metal_rough_of(mat).map(|mr| mr.at(tint, uvd)),
             _ => None,
         };
         (e, m)
@@ -210,24 +221,24 @@ impl ShadeCache {
         (a.y * inv_q, a.z * inv_q)
     }
 
-    /// Phong's interpolated point: `p = sum b_i p_i`, `n = sum b_i N_i` (not yet renormalized)
-    /// and the tint `c = sum b_i c_i` (1 without vertex colours).
+    /// Phong's interpolated point of the loaded triangle at barycentrics `(b1, b2)`, for the
+    /// sample holding `a`: `p = sum b_i p_i`, `n = sum b_i N_i` (not yet renormalized) and the
+    /// tint `c = sum b_i c_i` (1 without vertex colours), times the texture's colour.
     // Not inlined, this costs a call per sample in the hottest loop.
     #[allow(clippy::inline_always)]
     #[inline(always)]
-    fn phong_point(&mut self, f: &Frame<'_, '_>, id: u32, a: Vec4) -> (Vec3A, Vec3A, Vec3) {
-        let (b1, b2) = self.weights(f, id, a);
-        self.point_at(f, a, b1, b2)
+    fn point_at(&self, f: &Frame<'_, '_>, a: Vec4, b1: f32, b2: f32) -> (Vec3A, Vec3A, Vec3) {
+        self.point_uv(f, self.uv_at(a), b1, b2)
     }
 
-    /// [`ShadeCache::phong_point`] of the loaded triangle at barycentrics `(b1, b2)`.
+    /// [`ShadeCache::point_at`] with the sample's texture coordinates `uvd` given.
     #[allow(clippy::inline_always)]
     #[inline(always)]
-    fn point_at(&self, f: &Frame<'_, '_>, a: Vec4, b1: f32, b2: f32) -> (Vec3A, Vec3A, Vec3) {
+    fn point_uv(&self, f: &Frame<'_, '_>, uvd: UvAt, b1: f32, b2: f32) -> (Vec3A, Vec3A, Vec3) {
         let p = lerp3(&self.p, b1, b2);
         let n = lerp3(&self.n, b1, b2);
         let t = if self.textured {
-            self.texel(f, a)
+            self.texel(f, uvd)
         } else {
             Vec3::ONE
         };
@@ -246,9 +257,10 @@ impl ShadeCache {
                 if !self.textured {
                     return self.flat;
                 }
-                let c = self.flat * self.texel(f, a);
+                let uvd = self.uv_at(a);
+                let c = self.flat * self.texel(f, uvd);
                 if self.mapped {
-                    c + self.maps(f, a, Vec3::ONE).0
+                    c + self.maps(f, uvd, Vec3::ONE).0
                 } else {
                     c
                 }
@@ -260,17 +272,20 @@ impl ShadeCache {
                     return c;
                 }
                 let s = lerp3(&self.spec, b1, b2);
-                let c = c * self.texel(f, a) + Vec3::from(s);
+                let uvd = self.uv_at(a);
+                let c = c * self.texel(f, uvd) + Vec3::from(s);
                 if self.mapped {
-                    c + self.maps(f, a, Vec3::ONE).0
+                    c + self.maps(f, uvd, Vec3::ONE).0
                 } else {
                     c
                 }
             }
             ShadingMode::Phong => {
-                let (p, n, c) = self.phong_point(f, id, a);
+                let (b1, b2) = self.weights(f, id, a);
+                let uvd = self.uv_at(a);
+                let (p, n, c) = self.point_uv(f, uvd, b1, b2);
                 let (e, mapped) = if self.mapped {
-                    self.maps(f, a, c)
+                    self.maps(f, uvd, c)
                 } else {
                     (Vec3::ZERO, None)
                 };
@@ -353,7 +368,7 @@ pub(super) fn gouraud_sample(c: &[Vec3A; 3], a: Vec4) -> Vec4 {
 
 /// Forward Phong's triangle in pass 1: its corners' positions, normals and colours in
 /// [`edges`] form, interpolated into the tile's G-buffer at each sample that passes the depth
-/// test with the operations of the deferred path ([`ShadeCache::phong_point`]), so that both
+/// test with the operations of the deferred path ([`ShadeCache::point_at`]), so that both
 /// give the same bits.
 pub(super) struct ForwardPhong {
     p: [Vec4; 3],
