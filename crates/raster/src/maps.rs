@@ -1,7 +1,7 @@
 //! glTF's per-sample material maps: emission and metallic-roughness, and the mapping of
 //! metallic-roughness parameters onto the lecture's coefficients.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use illum_lighting::Material;
 
 use crate::{Surface, Texture};
@@ -86,7 +86,12 @@ impl MetalRough<'_> {
     /// `(uv, d uv / dx, d uv / dy)`.
     #[inline]
     pub(crate) fn at(&self, tint: Vec3, (uv, dx, dy): (Vec2, Vec2, Vec2)) -> Material {
-        let t = self.texture.sample(uv, dx, dy);
+        self.with_texel(tint, self.texture.sample(uv, dx, dy))
+    }
+
+    /// [`MetalRough::at`] with the texel `t` already read.
+    #[inline]
+    pub(crate) fn with_texel(&self, tint: Vec3, t: Vec4) -> Material {
         metallic_roughness(
             self.base_color * tint,
             self.metallic * t.z,
@@ -121,17 +126,28 @@ impl<'a> Surface<'a> {
     /// (`T_e` = 1 without an emissive texture, `E` = 0 without an emissive colour).
     #[inline]
     pub(crate) fn emission(&self, mat: usize, uvd: impl FnOnce() -> (Vec2, Vec2, Vec2)) -> Vec3 {
+        let texel = self.emission_texture(mat).map(|t| {
+            let (uv, dx, dy) = uvd();
+            t.sample(uv, dx, dy)
+        });
+        self.emission_with(mat, texel)
+    }
+
+    /// The emissive texture of material `mat` when its emission reads one: with a texture and
+    /// an emissive colour that is not zero.
+    #[inline]
+    pub(crate) fn emission_texture(&self, mat: usize) -> Option<&'a Texture> {
+        if self.emissive_of(mat) == Vec3::ZERO {
+            return None;
+        }
+        self.emissive_textures.get(mat).copied().flatten()
+    }
+
+    /// [`Surface::emission`] with the texel of [`Surface::emission_texture`] already read.
+    #[inline]
+    pub(crate) fn emission_with(&self, mat: usize, texel: Option<Vec4>) -> Vec3 {
         let e = self.emissive_of(mat);
-        if e == Vec3::ZERO {
-            return e;
-        }
-        match self.emissive_textures.get(mat).copied().flatten() {
-            Some(t) => {
-                let (uv, dx, dy) = uvd();
-                e * t.sample(uv, dx, dy).truncate()
-            }
-            None => e,
-        }
+        texel.map_or(e, |t| e * t.truncate())
     }
 
     /// The metallic-roughness map of material `mat`, if any.

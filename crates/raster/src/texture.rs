@@ -501,21 +501,51 @@ impl Texture {
     /// Non-finite coordinates read texel 0.
     #[must_use]
     pub fn sample_level(&self, uv: Vec2, level: usize) -> Vec4 {
-        let l = &self.levels[level.min(self.levels.len() - 1)];
+        self.filter(&self.taps(uv, level))
+    }
+
+    /// Where [`Texture::sample_level`] reads level `level` at `uv`: what depends on the level's
+    /// size and the wrap modes only, so textures that share them share it.
+    #[inline]
+    fn taps(&self, uv: Vec2, level: usize) -> Taps {
+        let level = level.min(self.levels.len() - 1);
+        let (w, h) = self.size(level);
         let finite = |v: f32| if v.is_finite() { v } else { 0.0 };
-        let x = finite(uv.x) * l.width as f32 - 0.5;
-        let y = finite(uv.y) * l.height as f32 - 0.5;
+        let x = finite(uv.x) * w as f32 - 0.5;
+        let y = finite(uv.y) * h as f32 - 0.5;
         let (x0, y0) = (floor(x), floor(y));
-        let (fx, fy) = (x - x0, y - y0);
         // Saturating casts: huge coordinates stay in range of the i64 wrap arithmetic.
-        let (i0, i1) = self.wrap_s.pair(x0 as i64, l.width);
-        let (j0, j1) = self.wrap_t.pair(y0 as i64, l.height);
-        let (row0, row1) = ((j0 * l.width) as usize, (j1 * l.width) as usize);
+        let (i0, i1) = self.wrap_s.pair(x0 as i64, w);
+        let (j0, j1) = self.wrap_t.pair(y0 as i64, h);
+        Taps {
+            level,
+            rows: [(j0 * w) as usize, (j1 * w) as usize],
+            cols: [i0 as usize, i1 as usize],
+            fx: x - x0,
+            fy: y - y0,
+        }
+    }
+
+    /// The bilinear sum at taps `t`.
+    #[inline]
+    fn filter(&self, t: &Taps) -> Vec4 {
+        let texels = &self.levels[t.level].texels;
         let lut = self.lut();
-        let t = |k: usize| decode(l.texels[k], lut);
-        let top = t(row0 + i0 as usize).lerp(t(row0 + i1 as usize), fx);
-        let bottom = t(row1 + i0 as usize).lerp(t(row1 + i1 as usize), fx);
-        top.lerp(bottom, fy)
+        let at = |row: usize, col: usize| decode(texels[row + col], lut);
+        let [r0, r1] = t.rows;
+        let [c0, c1] = t.cols;
+        let top = at(r0, c0).lerp(at(r0, c1), t.fx);
+        let bottom = at(r1, c0).lerp(at(r1, c1), t.fx);
+        top.lerp(bottom, t.fy)
+    }
+
+    /// Whether `other` is read at the same texels with the same weights as `self` for any
+    /// coordinates and derivatives: the same level 0, hence the same chain, and wrap modes.
+    #[inline]
+    fn same_footprint(&self, other: &Texture) -> bool {
+        self.size(0) == other.size(0)
+            && self.levels.len() == other.levels.len()
+            && (self.wrap_s, self.wrap_t) == (other.wrap_s, other.wrap_t)
     }
 
     /// The level of detail `lambda = log2(rho)`, `rho = max(|du/dx, dv/dx| , |du/dy, dv/dy|)`
@@ -543,16 +573,53 @@ impl Texture {
     /// `uv` from one pixel to the next along the screen's x and y.
     #[must_use]
     pub fn sample(&self, uv: Vec2, duv_dx: Vec2, duv_dy: Vec2) -> Vec4 {
-        let lambda = self.lod(duv_dx, duv_dy);
-        let k = floor(lambda);
-        let f = lambda - k;
-        let k = k as usize;
-        let a = self.sample_level(uv, k);
-        if f <= 0.0 || k + 1 >= self.levels.len() {
-            return a;
-        }
-        a.lerp(self.sample_level(uv, k + 1), f)
+        let [s] = sample_each([Some(self)], (uv, duv_dx, duv_dy));
+        s.unwrap_or(Vec4::ONE)
     }
+}
+
+/// Where a bilinear sample of one level reads: the level, the offsets of its two rows and
+/// its two columns, and the weights.
+#[derive(Clone, Copy, Debug)]
+struct Taps {
+    level: usize,
+    rows: [usize; 2],
+    cols: [usize; 2],
+    fx: f32,
+    fy: f32,
+}
+
+/// The trilinear samples ([`Texture::sample`]) of several textures at one point
+/// `(uv, d uv / dx, d uv / dy)`, `None` where there is no texture. Textures with the first
+/// one's sizes and wrap modes share its level of detail and texel positions (a glTF material's
+/// maps usually do): one `log2` and one set of wrapped indices for all of them, and their
+/// texel reads independent of each other.
+#[inline]
+pub(crate) fn sample_each<const N: usize>(
+    textures: [Option<&Texture>; N],
+    (uv, dx, dy): (Vec2, Vec2, Vec2),
+) -> [Option<Vec4>; N] {
+    let Some(first) = textures.iter().flatten().next() else {
+        return [None; N];
+    };
+    let lambda = first.lod(dx, dy);
+    let k = floor(lambda);
+    let f = lambda - k;
+    let k = k as usize;
+    let near = first.taps(uv, k);
+    let far = (f > 0.0 && k + 1 < first.levels.len()).then(|| first.taps(uv, k + 1));
+    textures.map(|t| {
+        let t = t?;
+        if !t.same_footprint(first) {
+            let [s] = sample_each([Some(t)], (uv, dx, dy));
+            return s;
+        }
+        let a = t.filter(&near);
+        Some(match &far {
+            Some(far) => a.lerp(t.filter(far), f),
+            None => a,
+        })
+    })
 }
 
 /// Texture coordinates across one source triangle and their screen-space derivatives.
@@ -1033,6 +1100,71 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn textures_sampled_together_give_what_each_gives_alone() {
+        let r = WrapMode::Repeat;
+        let bytes = |n: u32| -> Vec<[u8; 4]> {
+            (0..n)
+                .map(|k| {
+                    [
+                        (k * 37) as u8,
+                        (k * 101) as u8,
+                        (k * 7) as u8,
+                        (k * 13) as u8,
+                    ]
+                })
+                .collect()
+        };
+        let colour = Texture::from_srgb8(16, 8, bytes(128), r, r).unwrap();
+        // The same size: shares the taps (a data texture: another decoding of the bytes).
+        let data = Texture::from_data8(16, 8, bytes(128), r, r).unwrap();
+        // Another size, and the same size with another wrap mode: each reads on its own.
+        let other = odd(r, WrapMode::ClampToEdge);
+        let clamped = Texture::from_srgb8(16, 8, bytes(128), WrapMode::MirroredRepeat, r).unwrap();
+        for k in 0..3000 {
+            let uv = Vec2::new((k % 60) as f32 * 0.037 - 0.6, (k / 60) as f32 * 0.041 - 0.5);
+            // From magnified (lambda 0) to past the last level, and non-finite.
+            let s = 0.002 * 1.19f32.powi(k % 40);
+            let dx = Vec2::new(s, 0.3 * s);
+            let dy = if k % 97 == 0 {
+                Vec2::NAN
+            } else {
+                Vec2::new(-0.2 * s, 0.8 * s)
+            };
+            // Trilinear as its definition says it, one texture at a time.
+            let alone = |t: &Texture| {
+                let lambda = t.lod(dx, dy);
+                let (k, f) = (lambda.floor() as usize, lambda - lambda.floor());
+                let mut s = t.sample_level(uv, k);
+                if f > 0.0 && k + 1 < t.levels() {
+                    s = s.lerp(t.sample_level(uv, k + 1), f);
+                }
+                assert_eq!(s, t.sample(uv, dx, dy));
+                s.to_array().map(f32::to_bits)
+            };
+            let together = sample_each(
+                [
+                    Some(&colour),
+                    None,
+                    Some(&data),
+                    Some(&other),
+                    Some(&clamped),
+                ],
+                (uv, dx, dy),
+            );
+            let bits = together.map(|t| t.map(|t| t.to_array().map(f32::to_bits)));
+            assert_eq!(bits[0], Some(alone(&colour)), "{uv} {dx} {dy}");
+            assert_eq!(bits[1], None);
+            assert_eq!(bits[2], Some(alone(&data)), "{uv} {dx} {dy}");
+            assert_eq!(bits[3], Some(alone(&other)), "{uv} {dx} {dy}");
+            assert_eq!(bits[4], Some(alone(&clamped)), "{uv} {dx} {dy}");
+        }
+        assert_eq!(
+            sample_each::<2>([None, None], (Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)),
+            [None; 2]
+        );
     }
 
     proptest! {

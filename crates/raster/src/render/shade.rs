@@ -57,6 +57,12 @@ pub(super) struct ShadeCache {
 /// A sample's `(uv, d uv / dx, d uv / dy)`, [`UvSetup::at`].
 type UvAt = (glam::Vec2, glam::Vec2, glam::Vec2);
 
+/// A texel's RGB, white where there is no texture.
+#[inline]
+fn rgb(texel: Option<Vec4>) -> Vec3 {
+    texel.map_or(Vec3::ONE, Vec4::truncate)
+}
+
 /// A triangle's [`edges`] with each component splat into four lanes: `[edge][component]`.
 type Splat = [[Vec4; 3]; 3];
 
@@ -188,18 +194,47 @@ impl ShadeCache {
         }
     }
 
-    /// The maps' part of a sample of a mapped material with coordinates `uvd`: the emission
-    /// `E T_e(uv)`, and in Phong mode the material of the metallic-roughness map for base
-    /// colour tint `tint`.
+    /// The texels of a textured sample with coordinates `uvd`: of its material's texture, and
+    /// of a mapped material's emissive and (Phong) metallic-roughness textures, each `None`
+    /// where there is none, read together ([`crate::texture::sample_each`]).
     #[inline]
-    fn maps(&self, f: &Frame<'_, '_>, uvd: UvAt, tint: Vec3) -> (Vec3, Option<Material>) {
+    fn texels(&self, f: &Frame<'_, '_>, uvd: UvAt) -> [Option<Vec4>; 3] {
+        let Some(surface) = f.surfaces[self.tex_key.0 as usize].as_ref() else {
+            return [None; 3];
+        };
+        let mat = self.tex_key.1 as usize;
+        let (emissive, metal_rough) = if self.mapped {
+            let mr = match f.settings.shading {
+                ShadingMode::Phong => surface.metal_rough_of(mat).map(|mr| mr.texture),
+                _ => None,
+            };
+            (surface.emission_texture(mat), mr)
+        } else {
+            (None, None)
+        };
+        crate::texture::sample_each([surface.textures[mat], emissive, metal_rough], uvd)
+    }
+
+    /// The maps' part of a sample of a mapped material, from its emissive and
+    /// metallic-roughness texels ([`ShadeCache::texels`]): the emission `E T_e(uv)`, and in
+    /// Phong mode the material of the metallic-roughness map for base colour tint `tint`.
+    #[inline]
+    fn maps(
+        &self,
+        f: &Frame<'_, '_>,
+        [_, emissive, metal_rough]: [Option<Vec4>; 3],
+        tint: Vec3,
+    ) -> (Vec3, Option<Material>) {
         let Some(surface) = f.surfaces[self.tex_key.0 as usize].as_ref() else {
             return (Vec3::ZERO, None);
         };
         let mat = self.tex_key.1 as usize;
-        let e = surface.emission(mat, || uvd);
+        let e = surface.emission_with(mat, emissive);
         let m = match f.settings.shading {
-            ShadingMode::Phong => surface.metal_rough_of(mat).map(|mr| mr.at(tint, uvd)),
+            ShadingMode::Phong => surface
+                .metal_rough_of(mat)
+                .zip(metal_rough)
+                .map(|(mr, t)| mr.with_texel(tint, t)),
             _ => None,
         };
         (e, m)
@@ -228,20 +263,20 @@ impl ShadeCache {
     #[allow(clippy::inline_always)]
     #[inline(always)]
     fn point_at(&self, f: &Frame<'_, '_>, a: Vec4, b1: f32, b2: f32) -> (Vec3A, Vec3A, Vec3) {
-        self.point_uv(f, self.uv_at(a), b1, b2)
-    }
-
-    /// [`ShadeCache::point_at`] with the sample's texture coordinates `uvd` given.
-    #[allow(clippy::inline_always)]
-    #[inline(always)]
-    fn point_uv(&self, f: &Frame<'_, '_>, uvd: UvAt, b1: f32, b2: f32) -> (Vec3A, Vec3A, Vec3) {
-        let p = lerp3(&self.p, b1, b2);
-        let n = lerp3(&self.n, b1, b2);
         let t = if self.textured {
-            self.texel(f, uvd)
+            self.texel(f, self.uv_at(a))
         } else {
             Vec3::ONE
         };
+        self.point_with(t, b1, b2)
+    }
+
+    /// [`ShadeCache::point_at`] with the texture's colour `t` given.
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
+    fn point_with(&self, t: Vec3, b1: f32, b2: f32) -> (Vec3A, Vec3A, Vec3) {
+        let p = lerp3(&self.p, b1, b2);
+        let n = lerp3(&self.n, b1, b2);
         if !self.tinted {
             return (p, n, t);
         }
@@ -257,10 +292,10 @@ impl ShadeCache {
                 if !self.textured {
                     return self.flat;
                 }
-                let uvd = self.uv_at(a);
-                let c = self.flat * self.texel(f, uvd);
+                let texels = self.texels(f, self.uv_at(a));
+                let c = self.flat * rgb(texels[0]);
                 if self.mapped {
-                    c + self.maps(f, uvd, Vec3::ONE).0
+                    c + self.maps(f, texels, Vec3::ONE).0
                 } else {
                     c
                 }
@@ -272,20 +307,24 @@ impl ShadeCache {
                     return c;
                 }
                 let s = lerp3(&self.spec, b1, b2);
-                let uvd = self.uv_at(a);
-                let c = c * self.texel(f, uvd) + Vec3::from(s);
+                let texels = self.texels(f, self.uv_at(a));
+                let c = c * rgb(texels[0]) + Vec3::from(s);
                 if self.mapped {
-                    c + self.maps(f, uvd, Vec3::ONE).0
+                    c + self.maps(f, texels, Vec3::ONE).0
                 } else {
                     c
                 }
             }
             ShadingMode::Phong => {
                 let (b1, b2) = self.weights(f, id, a);
-                let uvd = self.uv_at(a);
-                let (p, n, c) = self.point_uv(f, uvd, b1, b2);
+                let texels = if self.textured {
+                    self.texels(f, self.uv_at(a))
+                } else {
+                    [None; 3]
+                };
+                let (p, n, c) = self.point_with(rgb(texels[0]), b1, b2);
                 let (e, mapped) = if self.mapped {
-                    self.maps(f, uvd, c)
+                    self.maps(f, texels, c)
                 } else {
                     (Vec3::ZERO, None)
                 };
