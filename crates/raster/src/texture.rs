@@ -506,7 +506,9 @@ impl Texture {
 
     /// Where [`Texture::sample_level`] reads level `level` at `uv`: what depends on the level's
     /// size and the wrap modes only, so textures that share them share it.
-    #[inline]
+    // Six times a sample of a glTF material; as calls they cost 4 % of such a frame.
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
     fn taps(&self, uv: Vec2, level: usize) -> Taps {
         let level = level.min(self.levels.len() - 1);
         let (w, h) = self.size(level);
@@ -527,7 +529,9 @@ impl Texture {
     }
 
     /// The bilinear sum at taps `t`.
-    #[inline]
+    // Six times a sample of a glTF material; as calls they cost 4 % of such a frame.
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
     fn filter(&self, t: &Taps) -> Vec4 {
         let texels = &self.levels[t.level].texels;
         let lut = self.lut();
@@ -555,10 +559,14 @@ impl Texture {
     pub fn lod(&self, duv_dx: Vec2, duv_dy: Vec2) -> f32 {
         let (w, h) = self.size(0);
         let scale = Vec2::new(w as f32, h as f32);
-        let rho = (duv_dx * scale)
+        let rho2 = (duv_dx * scale)
             .length_squared()
-            .max((duv_dy * scale).length_squared())
-            .sqrt();
+            .max((duv_dy * scale).length_squared());
+        if rho2 <= 1.0 {
+            // Magnified: lambda <= 0, clamped to 0, without the square root and the log2.
+            return 0.0;
+        }
+        let rho = rho2.sqrt();
         let max = (self.levels.len() - 1) as f32;
         let lambda = rho.log2();
         if lambda.is_nan() {
@@ -575,6 +583,26 @@ impl Texture {
     pub fn sample(&self, uv: Vec2, duv_dx: Vec2, duv_dy: Vec2) -> Vec4 {
         let [s] = sample_each([Some(self)], (uv, duv_dx, duv_dy));
         s.unwrap_or(Vec4::ONE)
+    }
+}
+
+impl Texture {
+    /// [`Texture::sample`] at `L` points `(uv, d uv / dx, d uv / dy)` at once, each step done
+    /// for every point before the next (the points' chains of dependent operations, from the
+    /// `log2` to the texel reads, then overlap), each result the bits of its own `sample`.
+    #[inline]
+    pub(crate) fn sample_lanes<const L: usize>(&self, uvd: [(Vec2, Vec2, Vec2); L]) -> [Vec4; L] {
+        let lambda = uvd.map(|(_, dx, dy)| self.lod(dx, dy));
+        let k = lambda.map(floor);
+        let near: [Taps; L] = std::array::from_fn(|i| self.taps(uvd[i].0, k[i] as usize));
+        let a = near.map(|t| self.filter(&t));
+        std::array::from_fn(|i| {
+            let (f, k) = (lambda[i] - k[i], k[i] as usize);
+            if f <= 0.0 || k + 1 >= self.levels.len() {
+                return a[i];
+            }
+            a[i].lerp(self.filter(&self.taps(uvd[i].0, k + 1)), f)
+        })
     }
 }
 
@@ -1165,6 +1193,32 @@ mod tests {
             sample_each::<2>([None, None], (Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)),
             [None; 2]
         );
+    }
+
+    #[test]
+    fn points_sampled_in_lanes_give_what_each_gives_alone() {
+        let t = odd(WrapMode::Repeat, WrapMode::MirroredRepeat);
+        for k in 0..2000 {
+            let s = 0.01 * 1.13f32.powi(k % 50);
+            let uvd: [(Vec2, Vec2, Vec2); 4] = std::array::from_fn(|lane| {
+                let j = (k * 4 + lane as i32) as f32;
+                let uv = Vec2::new(j * 0.0131 - 7.0, j * 0.0077 - 2.0);
+                (
+                    uv,
+                    Vec2::new(s * (lane as f32 + 0.5), 0.1 * s),
+                    Vec2::new(0.0, s),
+                )
+            });
+            let lanes = t.sample_lanes(uvd);
+            for (lane, &(uv, dx, dy)) in uvd.iter().enumerate() {
+                let alone = t.sample(uv, dx, dy);
+                assert_eq!(
+                    lanes[lane].to_array().map(f32::to_bits),
+                    alone.to_array().map(f32::to_bits),
+                    "{uv} {dx} {dy}"
+                );
+            }
+        }
     }
 
     proptest! {

@@ -170,19 +170,6 @@ impl ShadeCache {
         self.tex_key = (m as u32, mat);
     }
 
-    /// The texture's linear RGB at a sample with coordinates `uvd` ([`UvSetup::at`]; white
-    /// when untextured).
-    #[inline]
-    fn texel(&self, f: &Frame<'_, '_>, (uv, dx, dy): UvAt) -> Vec3 {
-        let tex = f.surfaces[self.tex_key.0 as usize]
-            .as_ref()
-            .and_then(|s| s.textures[self.tex_key.1 as usize]);
-        match tex {
-            Some(tex) if self.textured => tex.sample(uv, dx, dy).truncate(),
-            _ => Vec3::ONE,
-        }
-    }
-
     /// A sample's texture coordinates and their derivatives, once for its texture and maps
     /// (zero when untextured, where nothing reads them).
     #[inline]
@@ -256,22 +243,10 @@ impl ShadeCache {
         (a.y * inv_q, a.z * inv_q)
     }
 
-    /// Phong's interpolated point of the loaded triangle at barycentrics `(b1, b2)`, for the
-    /// sample holding `a`: `p = sum b_i p_i`, `n = sum b_i N_i` (not yet renormalized) and the
-    /// tint `c = sum b_i c_i` (1 without vertex colours), times the texture's colour.
+    /// Phong's interpolated point of the loaded triangle at barycentrics `(b1, b2)`:
+    /// `p = sum b_i p_i`, `n = sum b_i N_i` (not yet renormalized) and the tint
+    /// `c = sum b_i c_i` (1 without vertex colours) times the texture's colour `t`.
     // Not inlined, this costs a call per sample in the hottest loop.
-    #[allow(clippy::inline_always)]
-    #[inline(always)]
-    fn point_at(&self, f: &Frame<'_, '_>, a: Vec4, b1: f32, b2: f32) -> (Vec3A, Vec3A, Vec3) {
-        let t = if self.textured {
-            self.texel(f, self.uv_at(a))
-        } else {
-            Vec3::ONE
-        };
-        self.point_with(t, b1, b2)
-    }
-
-    /// [`ShadeCache::point_at`] with the texture's colour `t` given.
     #[allow(clippy::inline_always)]
     #[inline(always)]
     fn point_with(&self, t: Vec3, b1: f32, b2: f32) -> (Vec3A, Vec3A, Vec3) {
@@ -407,7 +382,7 @@ pub(super) fn gouraud_sample(c: &[Vec3A; 3], a: Vec4) -> Vec4 {
 
 /// Forward Phong's triangle in pass 1: its corners' positions, normals and colours in
 /// [`edges`] form, interpolated into the tile's G-buffer at each sample that passes the depth
-/// test with the operations of the deferred path ([`ShadeCache::point_at`]), so that both
+/// test with the operations of the deferred path ([`ShadeCache::point_with`]), so that both
 /// give the same bits.
 pub(super) struct ForwardPhong {
     p: [Vec4; 3],
@@ -938,20 +913,25 @@ fn gather_lanes(
     // One division for the four lanes, before the loads of their triangles.
     let (b1, b2) = weights4(za);
     let mut lanes = [(Vec3A::ZERO, Vec3A::ZERO, Vec3::ONE); GROUP];
+    let mut uvd = [UvAt::default(); GROUP];
     let mut key = None;
     let mut first = usize::MAX;
     let mut tinted = false;
+    let mut textured = false;
     for (i, &id) in gid.iter().enumerate() {
         if id == EMPTY {
             continue;
         }
+        // Everything of the lane's triangle is read here: the next lane may evict its entry.
         let cache = &mut caches[way(id)];
         cache.ensure(f, id);
         if cache.mapped {
             return false;
         }
         tinted |= cache.tinted || cache.textured;
-        lanes[i] = cache.point_at(f, za[i], b1[i], b2[i]);
+        textured |= cache.textured;
+        lanes[i] = cache.point_with(Vec3::ONE, b1[i], b2[i]);
+        uvd[i] = cache.uv_at(za[i]);
         match key {
             None => {
                 key = Some(cache.material_key);
@@ -967,15 +947,28 @@ fn gather_lanes(
     for (i, &id) in gid.iter().enumerate() {
         if id == EMPTY {
             lanes[i] = lanes[first];
+            uvd[i] = uvd[first];
         }
     }
     let cache = &caches[way(gid[first])];
+    // One material, so one texture: its four lanes sampled together, then the tint times the
+    // texel, as the sample-by-sample path does.
+    let texture = textured
+        .then(|| f.surfaces[cache.tex_key.0 as usize].as_ref())
+        .flatten()
+        .and_then(|s| s.textures[cache.tex_key.1 as usize]);
+    if let Some(texture) = texture {
+        let texels = texture.sample_lanes(uvd);
+        for (lane, texel) in lanes.iter_mut().zip(texels) {
+            lane.2 *= texel.truncate();
+        }
+    }
     let lane = open_group(gathered, nb, cache.material_key, &cache.material, g0);
     let pts = &mut gathered[*nb - 1].points;
     let xyz = |m: Mat4| [m.x_axis, m.y_axis, m.z_axis];
     let p = xyz(transpose4(map4(lanes, |l| l.0.extend(0.0))));
     let n = xyz(transpose4(map4(lanes, |l| l.1.extend(0.0))));
-    // Untinted lanes have t = 1 (what `point_at` returns): no transpose for them.
+    // Untinted lanes have t = 1 (what `point_with` returns): no transpose for them.
     let t = if tinted {
         xyz(transpose4(map4(lanes, |l| l.2.extend(0.0))))
     } else {
