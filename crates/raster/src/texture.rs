@@ -69,7 +69,7 @@ impl WrapMode {
     }
 }
 
-/// `floor(x)` for finite `x`, bit for bit (`-0.0` stays `-0.0`), without a call: baseline
+/// `floor(x)`, bit for bit (`-0.0` stays `-0.0`, NaN and infinities stay), without a call: baseline
 /// x86-64 has no rounding instruction, so `f32::floor` is a call into libm, and a bilinear
 /// sample takes two.
 #[inline]
@@ -584,24 +584,28 @@ impl Texture {
         let [s] = sample_each([Some(self)], (uv, duv_dx, duv_dy));
         s.unwrap_or(Vec4::ONE)
     }
-}
 
-impl Texture {
+    /// The levels a trilinear sample at level of detail `lambda` reads: `floor(lambda)`, and
+    /// the fraction of `lambda` when it is not 0 and the next level exists.
+    #[inline]
+    fn levels_at(&self, lambda: f32) -> (usize, Option<f32>) {
+        let k = floor(lambda);
+        let (f, k) = (lambda - k, k as usize);
+        (k, (f > 0.0 && k + 1 < self.levels.len()).then_some(f))
+    }
+
     /// [`Texture::sample`] at `L` points `(uv, d uv / dx, d uv / dy)` at once, each step done
     /// for every point before the next (the points' chains of dependent operations, from the
     /// `log2` to the texel reads, then overlap), each result the bits of its own `sample`.
     #[inline]
     pub(crate) fn sample_lanes<const L: usize>(&self, uvd: [(Vec2, Vec2, Vec2); L]) -> [Vec4; L] {
         let lambda = uvd.map(|(_, dx, dy)| self.lod(dx, dy));
-        let k = lambda.map(floor);
-        let near: [Taps; L] = std::array::from_fn(|i| self.taps(uvd[i].0, k[i] as usize));
+        let levels = lambda.map(|lambda| self.levels_at(lambda));
+        let near: [Taps; L] = std::array::from_fn(|i| self.taps(uvd[i].0, levels[i].0));
         let a = near.map(|t| self.filter(&t));
-        std::array::from_fn(|i| {
-            let (f, k) = (lambda[i] - k[i], k[i] as usize);
-            if f <= 0.0 || k + 1 >= self.levels.len() {
-                return a[i];
-            }
-            a[i].lerp(self.filter(&self.taps(uvd[i].0, k + 1)), f)
+        std::array::from_fn(|i| match levels[i] {
+            (k, Some(f)) => a[i].lerp(self.filter(&self.taps(uvd[i].0, k + 1)), f),
+            (_, None) => a[i],
         })
     }
 }
@@ -630,12 +634,9 @@ pub(crate) fn sample_each<const N: usize>(
     let Some(first) = textures.iter().flatten().next() else {
         return [None; N];
     };
-    let lambda = first.lod(dx, dy);
-    let k = floor(lambda);
-    let f = lambda - k;
-    let k = k as usize;
+    let (k, blend) = first.levels_at(first.lod(dx, dy));
     let near = first.taps(uv, k);
-    let far = (f > 0.0 && k + 1 < first.levels.len()).then(|| first.taps(uv, k + 1));
+    let far = blend.map(|f| (first.taps(uv, k + 1), f));
     textures.map(|t| {
         let t = t?;
         if !t.same_footprint(first) {
@@ -644,7 +645,7 @@ pub(crate) fn sample_each<const N: usize>(
         }
         let a = t.filter(&near);
         Some(match &far {
-            Some(far) => a.lerp(t.filter(far), f),
+            Some((far, f)) => a.lerp(t.filter(far), *f),
             None => a,
         })
     })
@@ -1085,9 +1086,11 @@ mod tests {
         for k in -3000..3000 {
             values.extend(around(k as f32 * 0.25, 2));
         }
+        values.extend([f32::INFINITY, -f32::INFINITY, f32::MAX, -f32::MAX]);
         for x in values {
             assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "{x}");
         }
+        assert!(floor(f32::NAN).is_nan());
     }
 
     #[test]
