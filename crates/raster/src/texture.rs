@@ -581,8 +581,8 @@ impl Texture {
     /// `uv` from one pixel to the next along the screen's x and y.
     #[must_use]
     pub fn sample(&self, uv: Vec2, duv_dx: Vec2, duv_dy: Vec2) -> Vec4 {
-        let [s] = sample_each([Some(self)], (uv, duv_dx, duv_dy));
-        s.unwrap_or(Vec4::ONE)
+        let [s] = self.sample_lanes([(uv, duv_dx, duv_dy)]);
+        s
     }
 
     /// The levels a trilinear sample at level of detail `lambda` reads: `floor(lambda)`, and
@@ -621,34 +621,49 @@ struct Taps {
     fy: f32,
 }
 
-/// The trilinear samples ([`Texture::sample`]) of several textures at one point
-/// `(uv, d uv / dx, d uv / dy)`, `None` where there is no texture. Textures with the first
-/// one's sizes and wrap modes share its level of detail and texel positions (a glTF material's
-/// maps usually do): one `log2` and one set of wrapped indices for all of them, and their
-/// texel reads independent of each other.
+/// A point to sample: `(uv, d uv / dx, d uv / dy)`.
+pub(crate) type UvAt = (Vec2, Vec2, Vec2);
+
+/// The trilinear samples ([`Texture::sample`]) of several textures at `L` points, `None`
+/// where there is no texture, each with the bits of its own `sample`.
+///
+/// Textures with the first one's sizes and wrap modes share its level of detail and texel
+/// positions (a glTF material's maps usually do): one `log2` and one set of wrapped indices a
+/// point for all of them, and their texel reads independent of each other. (For one texture
+/// [`Texture::sample_lanes`] is the same, compiled leaner.)
 #[inline]
-pub(crate) fn sample_each<const N: usize>(
+pub(crate) fn sample_each<const N: usize, const L: usize>(
     textures: [Option<&Texture>; N],
-    (uv, dx, dy): (Vec2, Vec2, Vec2),
-) -> [Option<Vec4>; N] {
+    points: [UvAt; L],
+) -> [[Option<Vec4>; N]; L] {
     let Some(first) = textures.iter().flatten().next() else {
-        return [None; N];
+        return [[None; N]; L];
     };
-    let (k, blend) = first.levels_at(first.lod(dx, dy));
-    let near = first.taps(uv, k);
-    let far = blend.map(|f| (first.taps(uv, k + 1), f));
-    textures.map(|t| {
-        let t = t?;
+    let lambda = points.map(|(_, dx, dy)| first.lod(dx, dy));
+    let levels = lambda.map(|lambda| first.levels_at(lambda));
+    let near: [Taps; L] = std::array::from_fn(|i| first.taps(points[i].0, levels[i].0));
+    let far: [Option<(Taps, f32)>; L] = std::array::from_fn(|i| match levels[i] {
+        (k, Some(f)) => Some((first.taps(points[i].0, k + 1), f)),
+        (_, None) => None,
+    });
+    let mut out = [[None; N]; L];
+    for (j, t) in textures.into_iter().enumerate() {
+        let Some(t) = t else { continue };
         if !t.same_footprint(first) {
-            let [s] = sample_each([Some(t)], (uv, dx, dy));
-            return s;
+            for (o, s) in out.iter_mut().zip(t.sample_lanes(points)) {
+                o[j] = Some(s);
+            }
+            continue;
         }
-        let a = t.filter(&near);
-        Some(match &far {
-            Some((far, f)) => a.lerp(t.filter(far), *f),
-            None => a,
-        })
-    })
+        let a = near.map(|n| t.filter(&n));
+        for ((o, a), far) in out.iter_mut().zip(a).zip(&far) {
+            o[j] = Some(match far {
+                Some((far, f)) => a.lerp(t.filter(far), *f),
+                None => a,
+            });
+        }
+    }
+    out
 }
 
 /// Texture coordinates across one source triangle and their screen-space derivatives.
@@ -1175,7 +1190,7 @@ mod tests {
                 assert_eq!(s, t.sample(uv, dx, dy));
                 s.to_array().map(f32::to_bits)
             };
-            let together = sample_each(
+            let [together] = sample_each(
                 [
                     Some(&colour),
                     None,
@@ -1183,7 +1198,7 @@ mod tests {
                     Some(&other),
                     Some(&clamped),
                 ],
-                (uv, dx, dy),
+                [(uv, dx, dy)],
             );
             let bits = together.map(|t| t.map(|t| t.to_array().map(f32::to_bits)));
             assert_eq!(bits[0], Some(alone(&colour)), "{uv} {dx} {dy}");
@@ -1193,17 +1208,32 @@ mod tests {
             assert_eq!(bits[4], Some(alone(&clamped)), "{uv} {dx} {dy}");
         }
         assert_eq!(
-            sample_each::<2>([None, None], (Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)),
-            [None; 2]
+            sample_each::<2, 1>([None, None], [(Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)]),
+            [[None; 2]]
         );
     }
 
     #[test]
     fn points_sampled_in_lanes_give_what_each_gives_alone() {
         let t = odd(WrapMode::Repeat, WrapMode::MirroredRepeat);
+        // The same footprint (another decoding), and another size.
+        let bytes = vec![[9, 200, 77, 3]; 15];
+        let same = Texture::from_data8(5, 3, bytes, WrapMode::Repeat, WrapMode::MirroredRepeat);
+        let (same, other) = (same.unwrap(), ramp());
+        let bits = |v: Vec4| v.to_array().map(f32::to_bits);
+        // Trilinear as its definition says it, one point at a time.
+        let alone = |t: &Texture, (uv, dx, dy): UvAt| {
+            let lambda = t.lod(dx, dy);
+            let (k, f) = (lambda.floor() as usize, lambda - lambda.floor());
+            let mut s = t.sample_level(uv, k);
+            if f > 0.0 && k + 1 < t.levels() {
+                s = s.lerp(t.sample_level(uv, k + 1), f);
+            }
+            bits(s)
+        };
         for k in 0..2000 {
             let s = 0.01 * 1.13f32.powi(k % 50);
-            let uvd: [(Vec2, Vec2, Vec2); 4] = std::array::from_fn(|lane| {
+            let points: [UvAt; 4] = std::array::from_fn(|lane| {
                 let j = (k * 4 + lane as i32) as f32;
                 let uv = Vec2::new(j * 0.0131 - 7.0, j * 0.0077 - 2.0);
                 (
@@ -1212,14 +1242,13 @@ mod tests {
                     Vec2::new(0.0, s),
                 )
             });
-            let lanes = t.sample_lanes(uvd);
-            for (lane, &(uv, dx, dy)) in uvd.iter().enumerate() {
-                let alone = t.sample(uv, dx, dy);
-                assert_eq!(
-                    lanes[lane].to_array().map(f32::to_bits),
-                    alone.to_array().map(f32::to_bits),
-                    "{uv} {dx} {dy}"
-                );
+            let lanes = t.sample_lanes(points);
+            let each = sample_each([Some(&t), Some(&same), Some(&other)], points);
+            for ((point, lane), each) in points.into_iter().zip(lanes).zip(each) {
+                assert_eq!(bits(lane), alone(&t, point), "{point:?}");
+                for (tex, got) in [&t, &same, &other].into_iter().zip(each) {
+                    assert_eq!(got.map(bits), Some(alone(tex, point)), "{point:?}");
+                }
             }
         }
     }

@@ -1,10 +1,12 @@
 //! Emission and metallic-roughness maps: values by hand in every shading mode.
 
+mod common;
+
 use glam::{Vec2, Vec3};
-use illum_lighting::{Light, Lighting, Material};
+use illum_lighting::{Incidence, Light, Lighting, Material};
 use illum_raster::{
     Camera, DrawMesh, Framebuffer, MetalRough, Primitives, RasterError, Renderer, Settings,
-    ShadingMode, Surface, Texture, WrapMode, metallic_roughness,
+    ShadingMode, Surface, Texture, Visibility, WrapMode, metallic_roughness,
 };
 
 const N: u32 = 64;
@@ -272,4 +274,104 @@ fn maps_are_checked_against_the_mesh() {
         matches!(err, RasterError::Length { what: "uvs", .. }),
         "{err}"
     );
+}
+
+/// Every light visible: the visibility hook's sample-by-sample path.
+struct AllVisible;
+
+impl Visibility for AllVisible {
+    fn visible(&self, _: Vec3, _: Vec3, _: usize, _: &Incidence) -> bool {
+        true
+    }
+}
+
+/// Phong shades a group of four samples of one mapped material together (their texels read at
+/// once) and other samples one by one, as a visibility hook makes every sample: both must give
+/// the same bits, whatever triangles, materials and vertex colours the groups straddle.
+#[test]
+fn mapped_groups_and_single_samples_agree_to_the_bit() {
+    let mut g = common::uv_sphere(24, Material::grey(0.3, 0.6, 0.4, 20.0));
+    // A second material on a band of faces, and vertex colours: groups split and tinted.
+    g.materials.push(Material::grey(0.2, 0.5, 0.5, 30.0));
+    for (i, m) in g.face_materials.iter_mut().enumerate() {
+        *m = u32::from(i % 48 < 8);
+    }
+    g.colors = Some(g.positions.iter().map(|p| p.abs() * 0.5 + 0.5).collect());
+    let uvs: Vec<Vec2> = g
+        .positions
+        .iter()
+        .map(|p| Vec2::new(p.z.atan2(p.x) * 0.5, p.y.acos()))
+        .collect();
+    let r = WrapMode::Repeat;
+    let bytes = |n: u32, k: u32| -> Vec<[u8; 4]> {
+        (0..n)
+            .map(|i| [(i * k) as u8, (i * 7 + k) as u8, (i * 13) as u8, 255])
+            .collect()
+    };
+    // Base colour and metallic-roughness of one size (shared taps), emission of another.
+    let base = Texture::from_srgb8(32, 16, bytes(512, 3), r, r).unwrap();
+    let map = Texture::from_data8(32, 16, bytes(512, 5), r, r).unwrap();
+    let glow = Texture::from_srgb8(8, 8, bytes(64, 11), r, WrapMode::ClampToEdge).unwrap();
+    let mr = MetalRough {
+        texture: &map,
+        base_color: Vec3::new(0.9, 0.7, 0.5),
+        metallic: 1.0,
+        roughness: 1.0,
+    };
+    let surface = Surface {
+        uvs: &uvs,
+        textures: &[Some(&base), Some(&base)],
+        alpha_cutoff: &[0.0, 0.0],
+        emissive: &[Vec3::splat(0.3), Vec3::ZERO],
+        emissive_textures: &[Some(&glow), None],
+        metal_rough: &[Some(mr), None],
+        ..Surface::default()
+    };
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.2),
+        lights: vec![
+            Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE),
+            Light::directional(Vec3::new(-1.0, -0.5, -1.0), Vec3::splat(0.5)),
+        ],
+        ..Lighting::default()
+    };
+    let camera = Camera {
+        eye: Vec3::new(0.3, 0.4, 2.6),
+        target: Vec3::ZERO,
+        fov_y_deg: 50.0,
+        ..Camera::default()
+    };
+    for (width, samples) in [(61, 1), (64, 2)] {
+        let settings = Settings {
+            width,
+            height: 47,
+            samples,
+            shading: ShadingMode::Phong,
+            ..Settings::default()
+        };
+        let mut r = Renderer::new();
+        let mut pixels = |hook: Option<&dyn Visibility>| {
+            r.render_textured(
+                &camera,
+                &lighting,
+                &[g.mesh()],
+                &[Some(surface)],
+                &settings,
+                hook,
+            )
+            .unwrap()
+            .pixels()
+            .to_vec()
+        };
+        let (grouped, single) = (pixels(None), pixels(Some(&AllVisible)));
+        let lit = grouped.iter().filter(|p| p[3] > 0.0).count();
+        assert!(lit > 1000, "the sphere covers {lit} pixels");
+        for (i, (a, b)) in grouped.iter().zip(&single).enumerate() {
+            assert_eq!(
+                a.map(f32::to_bits),
+                b.map(f32::to_bits),
+                "{width} x 47, pixel {i}"
+            );
+        }
+    }
 }

@@ -17,11 +17,11 @@
 use glam::{Mat4, Vec3, Vec3A, Vec4};
 use illum_lighting::{LANES, Lanes, Lighting, Material, PointBatch};
 
-use crate::texture::UvSetup;
+use crate::texture::{UvAt, UvSetup, sample_each};
 
 use super::{Frame, tinted};
 use crate::raster::{EMPTY, FORWARD, GBUFFER, GBuffer, Tile, TileScratch};
-use crate::{Primitives, ShadingMode, map3, map4};
+use crate::{Primitives, ShadingMode, Texture, map3, map4};
 
 /// The source triangle of the last deferred sample, fetched once for the samples that follow.
 // Independent flags of one entry, each tested on its own in the hot loop.
@@ -53,9 +53,6 @@ pub(super) struct ShadeCache {
     n4: Splat,
     c4: Splat,
 }
-
-/// A sample's `(uv, d uv / dx, d uv / dy)`, [`UvSetup::at`].
-type UvAt = (glam::Vec2, glam::Vec2, glam::Vec2);
 
 /// A texel's RGB, white where there is no texture.
 #[inline]
@@ -181,11 +178,10 @@ impl ShadeCache {
         }
     }
 
-    /// The texels of a textured sample with coordinates `uvd`: of its material's texture, and
-    /// of a mapped material's emissive and (Phong) metallic-roughness textures, each `None`
-    /// where there is none, read together ([`crate::texture::sample_each`]).
+    /// The textures a textured sample reads: its material's texture, and a mapped material's
+    /// emissive and (Phong) metallic-roughness textures, each `None` where there is none.
     #[inline]
-    fn texels(&self, f: &Frame<'_, '_>, uvd: UvAt) -> [Option<Vec4>; 3] {
+    fn textures<'m>(&self, f: &Frame<'_, 'm>) -> [Option<&'m Texture>; 3] {
         let Some(surface) = f.surfaces[self.tex_key.0 as usize].as_ref() else {
             return [None; 3];
         };
@@ -199,7 +195,15 @@ impl ShadeCache {
         } else {
             (None, None)
         };
-        crate::texture::sample_each([surface.textures[mat], emissive, metal_rough], uvd)
+        [surface.textures[mat], emissive, metal_rough]
+    }
+
+    /// The texels of [`ShadeCache::textures`] at a sample with coordinates `uvd`, read
+    /// together ([`sample_each`]).
+    #[inline]
+    fn texels(&self, f: &Frame<'_, '_>, uvd: UvAt) -> [Option<Vec4>; 3] {
+        let [texels] = sample_each(self.textures(f), [uvd]);
+        texels
     }
 
     /// The maps' part of a sample of a mapped material, from its emissive and
@@ -750,6 +754,10 @@ pub(super) fn shade_tile(
                 shaded += gid.iter().filter(|&&i| i < FORWARD).count();
                 continue;
             }
+            if batched && shade_mapped(f, caches, color, gid, za, start) {
+                shaded += gid.iter().filter(|&&i| i != EMPTY).count();
+                continue;
+            }
             shaded += shade_samples(f, caches, gbuf, color, ids, zpq, start..g0);
         }
     }
@@ -786,6 +794,64 @@ pub(super) fn shade_tile(
         }
     }
     shaded
+}
+
+/// Shades the group of four samples at `start` when its visible samples show triangles of
+/// one mapped material (an emissive or metallic-roughness map; Phong without a visibility
+/// hook, whose samples go one by one and so test this path): each lane's point, then
+/// the texels of the four lanes read together ([`sample_each`]), then each lane lit on its own,
+/// as [`ShadeCache::shade`] does sample by sample and with its bits. Returns `false`, shading
+/// nothing, for any other group.
+// Out of line: inlined, its size cost the other paths of pass 2 about 2 %.
+#[inline(never)]
+fn shade_mapped(
+    f: &Frame<'_, '_>,
+    caches: &mut [ShadeCache; CACHE_WAYS],
+    color: &mut Sink<'_, '_>,
+    gid: &[u32; GROUP],
+    za: &[Vec4; GROUP],
+    start: usize,
+) -> bool {
+    if gid.iter().any(|&i| (GBUFFER..EMPTY).contains(&i)) {
+        return false;
+    }
+    let mut points = [(Vec3A::ZERO, Vec3A::ZERO, Vec3::ONE); GROUP];
+    let mut uvd = [UvAt::default(); GROUP];
+    let mut key = None;
+    let mut last = None;
+    for (i, &id) in gid.iter().enumerate() {
+        if id == EMPTY {
+            continue;
+        }
+        // Everything of the lane's triangle is read here: the next lane may evict its entry.
+        let cache = &mut caches[way(id)];
+        let (b1, b2) = cache.weights(f, id, za[i]);
+        if !cache.mapped || key.is_some_and(|k| k != cache.tex_key) {
+            return false;
+        }
+        key = Some(cache.tex_key);
+        points[i] = cache.point_with(Vec3::ONE, b1, b2);
+        uvd[i] = cache.uv_at(za[i]);
+        last = Some(i);
+    }
+    let Some(last) = last else {
+        return false;
+    };
+    // One material: the last lane's entry holds it, its textures, maps and flags.
+    let cache = &caches[way(gid[last])];
+    let texels = sample_each(cache.textures(f), uvd);
+    for (i, ((p, n, c), texels)) in points.into_iter().zip(texels).enumerate() {
+        if gid[i] == EMPTY {
+            continue;
+        }
+        // The tint times the texture's colour, as `point_with` gives it.
+        let c = c * rgb(texels[0]);
+        let (e, mapped) = cache.maps(f, texels, c);
+        let m = mapped.unwrap_or_else(|| tinted(&cache.material, c));
+        let n = Vec3::from(n).normalize_or_zero();
+        color.put(start + i, stored(f.shader.shade(&m, p.into(), n) + e));
+    }
+    true
 }
 
 /// Samples `range` of the tile one by one (edges of textured or multi-material groups, and
