@@ -812,33 +812,10 @@ fn shade_mapped(
     za: &[Vec4; GROUP],
     start: usize,
 ) -> bool {
-    if gid.iter().any(|&i| (GBUFFER..EMPTY).contains(&i)) {
-        return false;
-    }
-    let mut points = [(Vec3A::ZERO, Vec3A::ZERO, Vec3::ONE); GROUP];
-    let mut uvd = [UvAt::default(); GROUP];
-    let mut key = None;
-    let mut last = None;
-    for (i, &id) in gid.iter().enumerate() {
-        if id == EMPTY {
-            continue;
-        }
-        // Everything of the lane's triangle is read here: the next lane may evict its entry.
-        let cache = &mut caches[way(id)];
-        let (b1, b2) = cache.weights(f, id, za[i]);
-        if !cache.mapped || key.is_some_and(|k| k != cache.tex_key) {
-            return false;
-        }
-        key = Some(cache.tex_key);
-        points[i] = cache.point_with(Vec3::ONE, b1, b2);
-        uvd[i] = cache.uv_at(za[i]);
-        last = Some(i);
-    }
-    let Some(last) = last else {
+    let Some(GroupLanes { entry, points, uvd }) = group_lanes(f, caches, gid, za, true) else {
         return false;
     };
-    // One material: the last lane's entry holds it, its textures, maps and flags.
-    let cache = &caches[way(gid[last])];
+    let cache = &caches[entry];
     let texels = sample_each(cache.textures(f), uvd);
     for (i, ((p, n, c), texels)) in points.into_iter().zip(texels).enumerate() {
         if gid[i] == EMPTY {
@@ -959,10 +936,81 @@ fn open_group(
     0
 }
 
+/// The lanes of the group of four samples `gid` when its visible samples show triangles of
+/// one material, mapped (emissive or metallic-roughness maps) or not as `mapped` asks
+/// ([`GroupLanes`]; empty lanes repeat a visible one). `None` for a group with a
+/// forward-shaded sample, no visible sample, several materials or the other kind of material.
+// Inlined into both callers: the unmapped one is on the hot path of textured frames.
+#[allow(clippy::inline_always)]
+#[inline(always)]
+fn group_lanes(
+    f: &Frame<'_, '_>,
+    caches: &mut [ShadeCache; CACHE_WAYS],
+    gid: &[u32; GROUP],
+    za: &[Vec4; GROUP],
+    mapped: bool,
+) -> Option<GroupLanes> {
+    if gid.iter().any(|&i| (GBUFFER..EMPTY).contains(&i)) {
+        return None;
+    }
+    // One division for the four lanes, before the loads of their triangles.
+    let (b1, b2) = weights4(za);
+    let mut lanes = [(Vec3A::ZERO, Vec3A::ZERO, Vec3::ONE); GROUP];
+    let mut uvd = [UvAt::default(); GROUP];
+    let mut key = None;
+    let mut first = usize::MAX;
+    for (i, &id) in gid.iter().enumerate() {
+        if id == EMPTY {
+            continue;
+        }
+        // Everything of the lane's triangle is read here: the next lane may evict its entry.
+        let cache = &mut caches[way(id)];
+        cache.ensure(f, id);
+        if cache.mapped != mapped {
+            return None;
+        }
+        lanes[i] = cache.point_with(Vec3::ONE, b1[i], b2[i]);
+        uvd[i] = cache.uv_at(za[i]);
+        match key {
+            None => {
+                key = Some(cache.material_key);
+                first = i;
+            }
+            Some(k) if k != cache.material_key => return None,
+            Some(_) => {}
+        }
+    }
+    if first == usize::MAX {
+        return None;
+    }
+    for (i, &id) in gid.iter().enumerate() {
+        if id == EMPTY {
+            lanes[i] = lanes[first];
+            uvd[i] = uvd[first];
+        }
+    }
+    Some(GroupLanes {
+        // Every lane's triangle has the material, so whichever is left in the first lane's way.
+        entry: way(gid[first]),
+        points: lanes,
+        uvd,
+    })
+}
+
+/// What [`group_lanes`] finds of a group.
+struct GroupLanes {
+    /// A cache way holding one of the group's triangles, and so their material.
+    entry: usize,
+    /// Each lane's `(p, N, tint)`, the tint not yet times the texture.
+    points: [(Vec3A, Vec3A, Vec3); GROUP],
+    /// Each lane's texture coordinates and their derivatives.
+    uvd: [UvAt; GROUP],
+}
+
 /// Gathers the group of four samples at `g0` whose visible samples show several triangles (or
-/// a textured one) of one material, lane by lane; lanes of empty samples repeat a visible
-/// one. Returns `false`, gathering nothing, when the group holds a forward-shaded sample,
-/// several materials or a material with maps: it is then shaded sample by sample.
+/// a textured one) of one material without maps ([`group_lanes`]) into a batch. Returns
+/// `false`, gathering nothing, for any other group: a material with maps goes to
+/// [`shade_mapped`], the rest sample by sample.
 #[inline]
 fn gather_lanes(
     f: &Frame<'_, '_>,
@@ -973,50 +1021,16 @@ fn gather_lanes(
     za: &[Vec4; GROUP],
     g0: usize,
 ) -> bool {
-    if gid.iter().any(|&i| (GBUFFER..EMPTY).contains(&i)) {
+    let Some(GroupLanes {
+        entry,
+        points: mut lanes,
+        uvd,
+    }) = group_lanes(f, caches, gid, za, false)
+    else {
         return false;
-    }
-    // One division for the four lanes, before the loads of their triangles.
-    let (b1, b2) = weights4(za);
-    let mut lanes = [(Vec3A::ZERO, Vec3A::ZERO, Vec3::ONE); GROUP];
-    let mut uvd = [UvAt::default(); GROUP];
-    let mut key = None;
-    let mut first = usize::MAX;
-    let mut tinted = false;
-    let mut textured = false;
-    for (i, &id) in gid.iter().enumerate() {
-        if id == EMPTY {
-            continue;
-        }
-        // Everything of the lane's triangle is read here: the next lane may evict its entry.
-        let cache = &mut caches[way(id)];
-        cache.ensure(f, id);
-        if cache.mapped {
-            return false;
-        }
-        tinted |= cache.tinted || cache.textured;
-        textured |= cache.textured;
-        lanes[i] = cache.point_with(Vec3::ONE, b1[i], b2[i]);
-        uvd[i] = cache.uv_at(za[i]);
-        match key {
-            None => {
-                key = Some(cache.material_key);
-                first = i;
-            }
-            Some(k) if k != cache.material_key => return false,
-            Some(_) => {}
-        }
-    }
-    if first == usize::MAX {
-        return false;
-    }
-    for (i, &id) in gid.iter().enumerate() {
-        if id == EMPTY {
-            lanes[i] = lanes[first];
-            uvd[i] = uvd[first];
-        }
-    }
-    let cache = &caches[way(gid[first])];
+    };
+    let cache = &caches[entry];
+    let (tinted, textured) = (cache.tinted || cache.textured, cache.textured);
     // One material, so one texture: its four lanes sampled together, then the tint times the
     // texel, as the sample-by-sample path does.
     let texture = textured
