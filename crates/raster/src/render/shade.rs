@@ -1033,10 +1033,7 @@ fn gather_lanes(
     let (tinted, textured) = (cache.tinted || cache.textured, cache.textured);
     // One material, so one texture: its four lanes sampled together, then the tint times the
     // texel, as the sample-by-sample path does.
-    let texture = textured
-        .then(|| f.surfaces[cache.tex_key.0 as usize].as_ref())
-        .flatten()
-        .and_then(|s| s.textures[cache.tex_key.1 as usize]);
+    let texture = if textured { cache.textures(f)[0] } else { None };
     if let Some(texture) = texture {
         let texels = texture.sample_lanes(uvd);
         for (lane, texel) in lanes.iter_mut().zip(texels) {
