@@ -95,7 +95,7 @@ trait Wide:
     fn sqrt(self) -> Self;
     /// `max` as SSE's `maxps` (the second operand where either is NaN).
     fn max(self, o: Self) -> Self;
-    /// libm's `powf` lane by lane.
+    /// [`crate::power::powf`] (libm's `powf`, without the calls that give `+0`) lane by lane.
     fn powf(self, e: f32) -> Self;
     fn gt(self, o: Self) -> Self::Mask;
     fn ge(self, o: Self) -> Self::Mask;
@@ -146,7 +146,9 @@ mod sse {
         }
         #[inline(always)]
         fn powf(self, e: f32) -> Self {
-            Self(self.0.powf(e), self.1.powf(e))
+            let mut lanes = [0.0; 8];
+            self.store(&mut lanes);
+            Self::load(&lanes.map(|x| crate::power::powf(x, e)))
         }
         #[inline(always)]
         fn gt(self, o: Self) -> M8 {
@@ -297,7 +299,7 @@ mod avx {
         fn powf(self, e: f32) -> Self {
             let mut lanes = [0.0; 8];
             self.store(&mut lanes);
-            Self::load(&lanes.map(|x| x.powf(e)))
+            Self::load(&lanes.map(|x| crate::power::powf(x, e)))
         }
         #[inline(always)]
         fn gt(self, o: Self) -> M8 {
