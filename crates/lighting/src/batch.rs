@@ -77,6 +77,49 @@ impl PointBatch {
     }
 }
 
+/// Eight materials, one per lane, for [`Lighting::shade_batch_each`] (materials that change
+/// from point to point, as those read from metallic-roughness maps do).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MaterialBatch {
+    /// `Ka`, `[r, g, b]` lanes.
+    pub ka: [Lanes; 3],
+    /// `Kd`, `[r, g, b]` lanes.
+    pub kd: [Lanes; 3],
+    /// `Ks`, `[r, g, b]` lanes.
+    pub ks: [Lanes; 3],
+    /// The specular exponents `n`.
+    pub n: Lanes,
+}
+
+impl Default for MaterialBatch {
+    /// [`Material::default`] in every lane.
+    fn default() -> Self {
+        let mut b = Self {
+            ka: [[0.0; LANES]; 3],
+            kd: [[0.0; LANES]; 3],
+            ks: [[0.0; LANES]; 3],
+            n: [0.0; LANES],
+        };
+        for i in 0..LANES {
+            b.set(i, &Material::default());
+        }
+        b
+    }
+}
+
+impl MaterialBatch {
+    /// Sets lane `i` to material `m`.
+    #[inline]
+    pub fn set(&mut self, i: usize, m: &Material) {
+        for c in 0..3 {
+            self.ka[c][i] = m.ka[c];
+            self.kd[c][i] = m.kd[c];
+            self.ks[c][i] = m.ks[c];
+        }
+        self.n[i] = m.n;
+    }
+}
+
 /// The operations of the batch on eight lanes, each the IEEE operation of the scalar model
 /// lane by lane, so that every implementation gives the same bits.
 trait Wide:
@@ -106,6 +149,8 @@ trait Wide:
     /// `if m { a } else { b }` per lane.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
     fn all() -> Self::Mask;
+    /// Bit `i` set where lane `i` of `m` is true.
+    fn bits(m: Self::Mask) -> u32;
 }
 
 /// Eight lanes in two SSE registers (baseline x86-64; NEON pairs on aarch64 through glam).
@@ -174,6 +219,10 @@ mod sse {
         fn all() -> M8 {
             M8(BVec4A::splat(true), BVec4A::splat(true))
         }
+        #[inline(always)]
+        fn bits(m: M8) -> u32 {
+            m.0.bitmask() | (m.1.bitmask() << 4)
+        }
     }
 
     macro_rules! binary {
@@ -215,14 +264,15 @@ mod avx {
     use std::arch::x86_64::{
         __m256, _CMP_EQ_OQ, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LT_OQ, _CMP_NEQ_UQ, _mm256_add_ps,
         _mm256_and_ps, _mm256_andnot_ps, _mm256_blendv_ps, _mm256_castps256_ps128, _mm256_cmp_ps,
-        _mm256_div_ps, _mm256_extractf128_ps, _mm256_max_ps, _mm256_mul_ps, _mm256_or_ps,
-        _mm256_set_m128, _mm256_set1_ps, _mm256_sqrt_ps, _mm256_sub_ps, _mm256_xor_ps,
+        _mm256_div_ps, _mm256_extractf128_ps, _mm256_max_ps, _mm256_movemask_ps, _mm256_mul_ps,
+        _mm256_or_ps, _mm256_set_m128, _mm256_set1_ps, _mm256_sqrt_ps, _mm256_sub_ps,
+        _mm256_xor_ps,
     };
 
     use glam::{Vec3, Vec4};
 
-    use super::{Lanes, Wide, shade_lanes};
-    use crate::{Lighting, Material, PointBatch};
+    use super::{Coefficients, Lanes, Wide, shade_lanes};
+    use crate::{Lighting, PointBatch};
 
     /// Whether the CPU runs [`shade`] (detected once, then cached by the standard library).
     #[inline]
@@ -235,9 +285,9 @@ mod avx {
     /// # Panics
     /// If the CPU has no AVX (callers check [`available`] first).
     #[inline]
-    pub(super) fn shade(
+    pub(super) fn shade<M: Coefficients<F8>>(
         lighting: &Lighting,
-        material: &Material,
+        material: &M,
         points: &PointBatch,
         eye: Vec3,
     ) -> [Lanes; 3] {
@@ -247,13 +297,13 @@ mod avx {
     }
 
     #[target_feature(enable = "avx")]
-    fn shade_avx(
+    fn shade_avx<M: Coefficients<F8>>(
         lighting: &Lighting,
-        material: &Material,
+        material: &M,
         points: &PointBatch,
         eye: Vec3,
     ) -> [Lanes; 3] {
-        shade_lanes::<F8>(lighting, material, points, eye)
+        shade_lanes::<F8, M>(lighting, material, points, eye)
     }
 
     #[derive(Clone, Copy)]
@@ -331,6 +381,10 @@ mod avx {
                 let z = _mm256_set1_ps(0.0);
                 _mm256_cmp_ps::<_CMP_EQ_OQ>(z, z)
             })
+        }
+        #[inline(always)]
+        fn bits(m: M8) -> u32 {
+            (unsafe { _mm256_movemask_ps(m.0) }) as u32
         }
     }
 
@@ -413,11 +467,77 @@ pub fn pow_lanes(x: &Lanes, e: f32) -> Lanes {
     out
 }
 
-/// The body of [`Lighting::shade_batch`] for one lane type.
+/// The reflection coefficients of a batch: one [`Material`] for every lane, or a
+/// [`MaterialBatch`] with one per lane.
+trait Coefficients<W: Wide> {
+    /// `Ka` of channel `c`.
+    fn ka(&self, c: usize) -> W;
+    /// `Kd` of channel `c`.
+    fn kd(&self, c: usize) -> W;
+    /// `Ks` of channel `c`.
+    fn ks(&self, c: usize) -> W;
+    /// `x^n` (`x >= 0`) as the scalar model raises it, in the lanes of `live` at least (the
+    /// others are not used).
+    fn specular_power(&self, x: W, live: W::Mask) -> W;
+}
+
+impl<W: Wide> Coefficients<W> for Material {
+    #[inline(always)]
+    fn ka(&self, c: usize) -> W {
+        W::splat(self.ka[c])
+    }
+    #[inline(always)]
+    fn kd(&self, c: usize) -> W {
+        W::splat(self.kd[c])
+    }
+    #[inline(always)]
+    fn ks(&self, c: usize) -> W {
+        W::splat(self.ks[c])
+    }
+    #[inline(always)]
+    fn specular_power(&self, x: W, _live: W::Mask) -> W {
+        pow8(x, self.n)
+    }
+}
+
+impl<W: Wide> Coefficients<W> for MaterialBatch {
+    #[inline(always)]
+    fn ka(&self, c: usize) -> W {
+        W::load(&self.ka[c])
+    }
+    #[inline(always)]
+    fn kd(&self, c: usize) -> W {
+        W::load(&self.kd[c])
+    }
+    #[inline(always)]
+    fn ks(&self, c: usize) -> W {
+        W::load(&self.ks[c])
+    }
+    /// Lane by lane, each with its own exponent, and only where the light arrives: the
+    /// exponents of maps are rarely integers, and `powf` is the cost.
+    #[inline(always)]
+    fn specular_power(&self, x: W, live: W::Mask) -> W {
+        let live = W::bits(live);
+        if live == 0 {
+            return W::splat(0.0);
+        }
+        let mut xs = [0.0; LANES];
+        x.store(&mut xs);
+        let mut out = [0.0; LANES];
+        for i in 0..LANES {
+            if live & (1 << i) != 0 {
+                out[i] = crate::power::pow(xs[i], self.n[i]);
+            }
+        }
+        W::load(&out)
+    }
+}
+
+/// The body of [`Lighting::shade_batch`] and [`Lighting::shade_batch_each`] for one lane type.
 #[inline(always)]
-fn shade_lanes<W: Wide>(
+fn shade_lanes<W: Wide, M: Coefficients<W>>(
     lighting: &Lighting,
-    material: &Material,
+    material: &M,
     points: &PointBatch,
     eye: Vec3,
 ) -> [Lanes; 3] {
@@ -429,8 +549,8 @@ fn shade_lanes<W: Wide>(
     // V = normalize_or_zero(eye - p).
     let v = normalize_or_zero(arr3(|c| W::splat(eye[c]) - p[c]));
     // I = Ka Ia, with Ka and Kd tinted as `Material { ka: ka * t, kd: kd * t }`.
-    let mut acc = arr3(|c| (W::splat(material.ka[c]) * tint[c]) * W::splat(lighting.ambient[c]));
-    let kd = arr3(|c| W::splat(material.kd[c]) * tint[c]);
+    let mut acc = arr3(|c| (material.ka(c) * tint[c]) * W::splat(lighting.ambient[c]));
+    let kd = arr3(|c| material.kd(c) * tint[c]);
     let blinn = lighting.specular == SpecularModel::Blinn;
     for light in &lighting.lights {
         // L, the light's factor att * spot (radiance = Il * factor), and where it arrives.
@@ -482,11 +602,11 @@ fn shade_lanes<W: Wide>(
             let h = normalize_or_zero(arr3(|c| l[c] + v[c]));
             let defined = h[0].ne(zero) | h[1].ne(zero) | h[2].ne(zero);
             let nh = dot(n, h).max(zero);
-            W::select(defined, pow8(nh, material.n), zero)
+            W::select(defined, material.specular_power(nh, live & defined), zero)
         } else {
             let s = W::splat(2.0) * ndl;
             let r = arr3(|c| s * n[c] - l[c]);
-            pow8(dot(r, v).max(zero), material.n)
+            material.specular_power(dot(r, v).max(zero), live)
         };
         // I += (Il att spot) Kd (N.L) + (Il att spot) Ks spec, where the light arrives.
         let intensity = light.intensity();
@@ -496,7 +616,7 @@ fn shade_lanes<W: Wide>(
                 None => W::splat(intensity[c]),
             };
             let diffuse = radiance * kd[c] * ndl;
-            let specular = radiance * W::splat(material.ks[c]) * spec;
+            let specular = radiance * material.ks(c) * spec;
             acc[c] = W::select(live, acc[c] + (diffuse + specular), acc[c]);
         }
     }
@@ -523,7 +643,56 @@ impl Lighting {
         if avx::available() {
             return avx::shade(self, material, points, eye);
         }
-        shade_lanes::<sse::F8>(self, material, points, eye)
+        shade_lanes::<sse::F8, _>(self, material, points, eye)
+    }
+
+    /// [`Lighting::shade_batch`] with a material per lane: lane `i` equals
+    /// [`Lighting::shade`] with material `i` of `materials` (tinted by the lane's tint) and
+    /// the renormalized normal, to the bit. The specular powers are raised lane by lane, each
+    /// with its own exponent, and only where the light arrives.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use illum_lighting::{LANES, Light, Lighting, Material, MaterialBatch, PointBatch};
+    ///
+    /// let lighting = Lighting {
+    ///     lights: vec![Light::point(Vec3::new(1.0, 2.0, 5.0), Vec3::ONE)],
+    ///     ..Lighting::default()
+    /// };
+    /// let (mut points, mut materials) = (PointBatch::default(), MaterialBatch::default());
+    /// for i in 0..LANES {
+    ///     points.set(i, Vec3::ZERO, Vec3::Z, Vec3::ONE);
+    ///     materials.set(i, &Material::grey(0.1, 0.5, 0.4, 10.0 + i as f32 * 0.5));
+    /// }
+    /// let eye = Vec3::new(0.0, 0.0, 5.0);
+    /// let colors = lighting.shade_batch_each(&materials, &points, eye);
+    /// let m = Material::grey(0.1, 0.5, 0.4, 13.5);
+    /// assert_eq!(PointBatch::lane(&colors, 7), lighting.shade(&m, Vec3::ZERO, Vec3::Z, eye));
+    /// ```
+    #[must_use]
+    pub fn shade_batch_each(
+        &self,
+        materials: &MaterialBatch,
+        points: &PointBatch,
+        eye: Vec3,
+    ) -> [Lanes; 3] {
+        #[cfg(target_arch = "x86_64")]
+        if avx::available() {
+            return avx::shade(self, materials, points, eye);
+        }
+        shade_lanes::<sse::F8, _>(self, materials, points, eye)
+    }
+
+    /// [`Lighting::shade_batch_each`] in SSE registers whatever the CPU (for tests).
+    #[doc(hidden)]
+    #[must_use]
+    pub fn shade_batch_each_sse(
+        &self,
+        materials: &MaterialBatch,
+        points: &PointBatch,
+        eye: Vec3,
+    ) -> [Lanes; 3] {
+        shade_lanes::<sse::F8, _>(self, materials, points, eye)
     }
 
     /// [`Lighting::shade_batch`] in SSE registers whatever the CPU (for tests that compare
@@ -536,6 +705,6 @@ impl Lighting {
         points: &PointBatch,
         eye: Vec3,
     ) -> [Lanes; 3] {
-        shade_lanes::<sse::F8>(self, material, points, eye)
+        shade_lanes::<sse::F8, _>(self, material, points, eye)
     }
 }

@@ -47,7 +47,7 @@ mod material;
 mod model;
 mod power;
 
-pub use batch::{LANES, Lanes, PointBatch, pow_lanes};
+pub use batch::{LANES, Lanes, MaterialBatch, PointBatch, pow_lanes};
 pub use error::LightingError;
 pub use light::{Attenuation, Incidence, Light};
 pub use material::Material;

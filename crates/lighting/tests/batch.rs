@@ -2,7 +2,8 @@
 
 use glam::Vec3;
 use illum_lighting::{
-    Attenuation, LANES, Light, Lighting, Material, PointBatch, SpecularModel, pow_lanes,
+    Attenuation, LANES, Light, Lighting, Material, MaterialBatch, PointBatch, SpecularModel,
+    pow_lanes,
 };
 use proptest::prelude::*;
 
@@ -158,4 +159,96 @@ proptest! {
             prop_assert_eq!(fast[c].map(f32::to_bits), sse[c].map(f32::to_bits), "channel {}", c);
         }
     }
+}
+
+fn material() -> impl Strategy<Value = Material> {
+    (
+        (0.0f32..1.0, 0.0f32..1.0, 0.0f32..1.0),
+        (0.0f32..1.0, 0.0f32..1.0),
+        prop_oneof![
+            Just(1.0f32),
+            Just(40.0),
+            (0u32..300u32).prop_map(|n| n as f32),
+            1.0f32..5000.0,
+        ],
+    )
+        .prop_map(|(c, (d, s), n)| {
+            Material::new(
+                Vec3::new(c.0, c.1, c.2),
+                Vec3::new(d, c.0, c.2),
+                Vec3::splat(s),
+                n,
+            )
+        })
+}
+
+proptest! {
+    /// With a material per lane (metallic-roughness maps), every lane is the scalar model with
+    /// its own material to the bit, in AVX and in SSE: integer and non-integer exponents alike,
+    /// up to the 4998 of the smoothest mapped surface (where most powers are the `+0` that
+    /// `powf` is skipped for), lanes the light misses included.
+    #[test]
+    fn lanes_with_their_own_materials_match_the_scalar_model(
+        pts in prop::collection::vec((v3(), v3(), v3()), LANES),
+        mats in prop::collection::vec(material(), LANES),
+        light in (v3(), unit(), 0.0f32..3.0, 0.0f32..2.0),
+        blinn in any::<bool>(),
+        eye in v3(),
+    ) {
+        let lighting = Lighting {
+            ambient: Vec3::new(0.2, 0.3, 0.4),
+            lights: vec![
+                Light::point(light.0, Vec3::new(1.0, 0.9, 0.8))
+                    .with_attenuation(Attenuation { p: light.2, k: light.3 }),
+                Light::directional(light.1, Vec3::new(0.5, 0.6, 0.7)),
+                Light::spot(Vec3::new(0.0, 0.0, 4.0), Vec3::NEG_Z, Vec3::ONE, 35.0, 3.5),
+            ],
+            specular: if blinn { SpecularModel::Blinn } else { SpecularModel::Phong },
+        };
+        let (mut batch, mut materials) = (PointBatch::default(), MaterialBatch::default());
+        for (i, ((p, nrm, _), m)) in pts.iter().zip(&mats).enumerate() {
+            batch.set(i, *p, *nrm, Vec3::ONE);
+            materials.set(i, m);
+        }
+        let fast = lighting.shade_batch_each(&materials, &batch, eye);
+        let sse = lighting.shade_batch_each_sse(&materials, &batch, eye);
+        for (i, ((p, nrm, _), m)) in pts.iter().zip(&mats).enumerate() {
+            let want = lighting.shade(m, *p, nrm.normalize_or_zero(), eye).to_array().map(f32::to_bits);
+            prop_assert_eq!(PointBatch::lane(&fast, i).to_array().map(f32::to_bits), want, "lane {}", i);
+            prop_assert_eq!(PointBatch::lane(&sse, i).to_array().map(f32::to_bits), want, "lane {} (SSE)", i);
+        }
+    }
+}
+
+/// A batch of one material per lane is the one-material batch when all its lanes hold that
+/// material (the tint then multiplies `Ka` and `Kd` in both).
+#[test]
+fn one_material_in_every_lane_is_the_uniform_batch() {
+    let lighting = Lighting {
+        ambient: Vec3::splat(0.25),
+        lights: vec![Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::ONE)],
+        specular: SpecularModel::Blinn,
+    };
+    let m = Material::new(
+        Vec3::splat(0.6),
+        Vec3::new(0.7, 0.5, 0.3),
+        Vec3::splat(0.5),
+        37.5,
+    );
+    let (mut points, mut materials) = (PointBatch::default(), MaterialBatch::default());
+    for i in 0..LANES {
+        let a = i as f32 * 0.4;
+        let n = Vec3::new(a.sin(), a.cos(), 0.8);
+        points.set(i, n * 0.9, n, Vec3::new(1.0, 0.5, 0.25));
+        materials.set(i, &m);
+    }
+    let eye = Vec3::new(0.0, 0.0, 3.0);
+    let each = lighting.shade_batch_each(&materials, &points, eye);
+    let uniform = lighting.shade_batch(&m, &points, eye);
+    assert_eq!(
+        each.map(|c| c.map(f32::to_bits)),
+        uniform.map(|c| c.map(f32::to_bits))
+    );
+    // And the specular highlight is there: lane 0 faces the light more than lane 4.
+    assert!(each[0][0] > each[0][4], "{each:?}");
 }

@@ -15,7 +15,7 @@
 //! tint handed to [`PointBatch::set`].
 
 use glam::{Mat4, Vec3, Vec3A, Vec4};
-use illum_lighting::{LANES, Lanes, Lighting, Material, PointBatch};
+use illum_lighting::{LANES, Lanes, Lighting, Material, MaterialBatch, PointBatch};
 
 use crate::texture::{UvAt, UvSetup, sample_each};
 
@@ -665,6 +665,7 @@ pub(super) fn shade_tile(
     let batched = f.batch && mode == ShadingMode::Phong;
     let mut shaded = 0;
     let mut nb = 0;
+    let mut mapped = MappedBatch::default();
     for row_start in (0..n).step_by(tw) {
         let row_end = row_start + tw;
         let mut g0 = row_start;
@@ -754,7 +755,7 @@ pub(super) fn shade_tile(
                 shaded += gid.iter().filter(|&&i| i < FORWARD).count();
                 continue;
             }
-            if batched && shade_mapped(f, caches, color, gid, za, start) {
+            if batched && shade_mapped(f, caches, &mut mapped, color, ids, gid, za, start) {
                 shaded += gid.iter().filter(|&&i| i != EMPTY).count();
                 continue;
             }
@@ -762,6 +763,7 @@ pub(super) fn shade_tile(
         }
     }
 
+    shade_mapped_batch(f, &mut mapped, color, ids);
     // Shade: a batch's missing second group repeats the first, so that it computes finite
     // values; lanes of empty samples hold a neighbour's point (see `gather_lanes`).
     let lighting = f.shader.lighting;
@@ -796,18 +798,35 @@ pub(super) fn shade_tile(
     shaded
 }
 
-/// Shades the group of four samples at `start` when its visible samples show triangles of
-/// one mapped material (an emissive or metallic-roughness map; Phong without a visibility
-/// hook, whose samples go one by one and so test this path): each lane's point, then
-/// the texels of the four lanes read together ([`sample_each`]), then each lane lit on its own,
-/// as [`ShadeCache::shade`] does sample by sample and with its bits. Returns `false`, shading
-/// nothing, for any other group.
+/// Two groups of four samples of mapped materials (emissive or metallic-roughness maps), whose
+/// material changes from sample to sample: lit together with a material per lane
+/// ([`Lighting::shade_batch_each`]).
+#[derive(Clone, Copy, Default)]
+struct MappedBatch {
+    /// The points, untinted: the tint is in each lane's material.
+    points: PointBatch,
+    materials: MaterialBatch,
+    /// Each lane's emission `E T_e(uv)`.
+    emission: [Vec3; LANES],
+    /// Where the groups start in the tile.
+    start: [usize; 2],
+    groups: usize,
+}
+
+/// Gathers the group of four samples at `start` into `batch` when its visible samples show
+/// triangles of one mapped material (Phong without a visibility hook): the texels of its four
+/// lanes are read together ([`sample_each`]) and each lane's material and emission made from
+/// them, as [`ShadeCache::shade`] does sample by sample. A full batch is lit at once
+/// ([`shade_mapped_batch`]). Returns `false`, gathering nothing, for any other group.
 // Out of line: inlined, its size cost the other paths of pass 2 about 2 %.
 #[inline(never)]
+#[allow(clippy::too_many_arguments)]
 fn shade_mapped(
     f: &Frame<'_, '_>,
     caches: &mut [ShadeCache; CACHE_WAYS],
+    batch: &mut MappedBatch,
     color: &mut Sink<'_, '_>,
+    ids: &[u32],
     gid: &[u32; GROUP],
     za: &[Vec4; GROUP],
     start: usize,
@@ -817,18 +836,74 @@ fn shade_mapped(
     };
     let cache = &caches[entry];
     let texels = sample_each(cache.textures(f), uvd);
+    let base = batch.groups * GROUP;
     for (i, ((p, n, c), texels)) in points.into_iter().zip(texels).enumerate() {
-        if gid[i] == EMPTY {
-            continue;
-        }
         // The tint times the texture's colour, as `point_with` gives it.
         let c = c * rgb(texels[0]);
         let (e, mapped) = cache.maps(f, texels, c);
         let m = mapped.unwrap_or_else(|| tinted(&cache.material, c));
-        let n = Vec3::from(n).normalize_or_zero();
-        color.put(start + i, stored(f.shader.shade(&m, p.into(), n) + e));
+        batch.points.set(base + i, p.into(), n.into(), Vec3::ONE);
+        batch.materials.set(base + i, &m);
+        batch.emission[base + i] = e;
+    }
+    batch.start[batch.groups] = start;
+    batch.groups += 1;
+    if batch.groups == 2 {
+        shade_mapped_batch(f, batch, color, ids);
     }
     true
+}
+
+/// Lights the groups gathered in `batch` and stores their colours, as [`Shader::shade`] and
+/// [`stored`] would sample by sample: a non-finite colour black, a finite one capped at
+/// [`MAX_RADIANCE`], then the emission added. A missing second group repeats the first.
+///
+/// [`Shader::shade`]: super::Shader::shade
+/// [`MAX_RADIANCE`]: super::MAX_RADIANCE
+#[inline(never)]
+fn shade_mapped_batch(
+    f: &Frame<'_, '_>,
+    batch: &mut MappedBatch,
+    color: &mut Sink<'_, '_>,
+    ids: &[u32],
+) {
+    if batch.groups == 0 {
+        return;
+    }
+    if batch.groups == 1 {
+        let (pts, mats) = (&mut batch.points, &mut batch.materials);
+        for c in 0..3 {
+            pts.p[c].copy_within(0..GROUP, GROUP);
+            pts.n[c].copy_within(0..GROUP, GROUP);
+            mats.ka[c].copy_within(0..GROUP, GROUP);
+            mats.kd[c].copy_within(0..GROUP, GROUP);
+            mats.ks[c].copy_within(0..GROUP, GROUP);
+        }
+        mats.n.copy_within(0..GROUP, GROUP);
+    }
+    let colors = f
+        .shader
+        .lighting
+        .shade_batch_each(&batch.materials, &batch.points, f.shader.eye);
+    let cap = Vec4::splat(super::MAX_RADIANCE);
+    for (grp, &start) in batch.start[..batch.groups].iter().enumerate() {
+        let lane = grp * GROUP;
+        let c = map3([0, 1, 2], |c| {
+            Vec4::from_slice(&colors[c][lane..lane + GROUP])
+        });
+        let finite = c[0].is_finite_mask() & c[1].is_finite_mask() & c[2].is_finite_mask();
+        let e = &batch.emission[lane..lane + GROUP];
+        let c = map3([0, 1, 2], |ch| {
+            let e = Vec4::new(e[0][ch], e[1][ch], e[2][ch], e[3][ch]);
+            Vec4::select(finite, c[ch].min(cap), Vec4::ZERO) + e
+        });
+        color.put4(
+            start,
+            &stored4(c),
+            ids[start..start + GROUP].try_into().unwrap(),
+        );
+    }
+    batch.groups = 0;
 }
 
 /// Samples `range` of the tile one by one (edges of textured or multi-material groups, and
