@@ -581,7 +581,7 @@ impl Texture {
     /// `uv` from one pixel to the next along the screen's x and y.
     #[must_use]
     pub fn sample(&self, uv: Vec2, duv_dx: Vec2, duv_dy: Vec2) -> Vec4 {
-        let [s] = self.sample_lanes([(uv, duv_dx, duv_dy)]);
+        let [s] = self.sample_lanes(&[(uv, duv_dx, duv_dy)]);
         s
     }
 
@@ -598,7 +598,7 @@ impl Texture {
     /// for every point before the next (the points' chains of dependent operations, from the
     /// `log2` to the texel reads, then overlap), each result the bits of its own `sample`.
     #[inline]
-    pub(crate) fn sample_lanes<const L: usize>(&self, uvd: [(Vec2, Vec2, Vec2); L]) -> [Vec4; L] {
+    pub(crate) fn sample_lanes<const L: usize>(&self, uvd: &[UvAt; L]) -> [Vec4; L] {
         let lambda = uvd.map(|(_, dx, dy)| self.lod(dx, dy));
         let levels = lambda.map(|lambda| self.levels_at(lambda));
         let near: [Taps; L] = std::array::from_fn(|i| self.taps(uvd[i].0, levels[i].0));
@@ -612,7 +612,7 @@ impl Texture {
 
 /// Where a bilinear sample of one level reads: the level, the offsets of its two rows and
 /// its two columns, and the weights.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 struct Taps {
     level: usize,
     rows: [usize; 2],
@@ -634,30 +634,37 @@ pub(crate) type UvAt = (Vec2, Vec2, Vec2);
 #[inline]
 pub(crate) fn sample_each<const N: usize, const L: usize>(
     textures: [Option<&Texture>; N],
-    points: [UvAt; L],
+    points: &[UvAt; L],
 ) -> [[Option<Vec4>; N]; L] {
     let Some(first) = textures.iter().flatten().next() else {
         return [[None; N]; L];
     };
-    let lambda = points.map(|(_, dx, dy)| first.lod(dx, dy));
-    let levels = lambda.map(|lambda| first.levels_at(lambda));
-    let near: [Taps; L] = std::array::from_fn(|i| first.taps(points[i].0, levels[i].0));
-    let far: [Option<(Taps, f32)>; L] = std::array::from_fn(|i| match levels[i] {
-        (k, Some(f)) => Some((first.taps(points[i].0, k + 1), f)),
-        (_, None) => None,
-    });
+    // Loops over the points step by step, not `map` and `from_fn`: those moved the arrays
+    // through `memcpy` calls (5 % of a frame of metallic-roughness materials).
+    let mut levels = [(0, None); L];
+    for (level, (_, dx, dy)) in levels.iter_mut().zip(points) {
+        *level = first.levels_at(first.lod(*dx, *dy));
+    }
+    let mut near = [Taps::default(); L];
+    let mut far = [None; L];
+    for i in 0..L {
+        let (k, f) = levels[i];
+        near[i] = first.taps(points[i].0, k);
+        far[i] = f.map(|f| (first.taps(points[i].0, k + 1), f));
+    }
     let mut out = [[None; N]; L];
     for (j, t) in textures.into_iter().enumerate() {
         let Some(t) = t else { continue };
         if !t.same_footprint(first) {
-            for (o, s) in out.iter_mut().zip(t.sample_lanes(points)) {
-                o[j] = Some(s);
+            let samples = t.sample_lanes(points);
+            for i in 0..L {
+                out[i][j] = Some(samples[i]);
             }
             continue;
         }
-        let a = near.map(|n| t.filter(&n));
-        for ((o, a), far) in out.iter_mut().zip(a).zip(&far) {
-            o[j] = Some(match far {
+        for i in 0..L {
+            let a = t.filter(&near[i]);
+            out[i][j] = Some(match &far[i] {
                 Some((far, f)) => a.lerp(t.filter(far), *f),
                 None => a,
             });
@@ -1198,7 +1205,7 @@ mod tests {
                     Some(&other),
                     Some(&clamped),
                 ],
-                [(uv, dx, dy)],
+                &[(uv, dx, dy)],
             );
             let bits = together.map(|t| t.map(|t| t.to_array().map(f32::to_bits)));
             assert_eq!(bits[0], Some(alone(&colour)), "{uv} {dx} {dy}");
@@ -1208,7 +1215,7 @@ mod tests {
             assert_eq!(bits[4], Some(alone(&clamped)), "{uv} {dx} {dy}");
         }
         assert_eq!(
-            sample_each::<2, 1>([None, None], [(Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)]),
+            sample_each::<2, 1>([None, None], &[(Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)]),
             [[None; 2]]
         );
     }
@@ -1242,8 +1249,8 @@ mod tests {
                     Vec2::new(0.0, s),
                 )
             });
-            let lanes = t.sample_lanes(points);
-            let each = sample_each([Some(&t), Some(&same), Some(&other)], points);
+            let lanes = t.sample_lanes(&points);
+            let each = sample_each([Some(&t), Some(&same), Some(&other)], &points);
             for ((point, lane), each) in points.into_iter().zip(lanes).zip(each) {
                 assert_eq!(bits(lane), alone(&t, point), "{point:?}");
                 for (tex, got) in [&t, &same, &other].into_iter().zip(each) {

@@ -202,7 +202,7 @@ impl ShadeCache {
     /// together ([`sample_each`]).
     #[inline]
     fn texels(&self, f: &Frame<'_, '_>, uvd: UvAt) -> [Option<Vec4>; 3] {
-        let [texels] = sample_each(self.textures(f), [uvd]);
+        let [texels] = sample_each(self.textures(f), &[uvd]);
         texels
     }
 
@@ -831,18 +831,24 @@ fn shade_mapped(
     za: &[Vec4; GROUP],
     start: usize,
 ) -> bool {
-    let Some(GroupLanes { entry, points, uvd }) = group_lanes(f, caches, gid, za, true) else {
+    let mut lanes = GroupLanes::UNSET;
+    let Some(entry) = group_lanes(f, caches, gid, za, true, &mut lanes) else {
         return false;
     };
+    let GroupLanes { points, uvd } = &lanes;
     let cache = &caches[entry];
     let texels = sample_each(cache.textures(f), uvd);
     let base = batch.groups * GROUP;
-    for (i, ((p, n, c), texels)) in points.into_iter().zip(texels).enumerate() {
+    // By index: iterating the arrays by value copied them through `memcpy`.
+    for i in 0..GROUP {
+        let (p, n, c) = &points[i];
         // The tint times the texture's colour, as `point_with` gives it.
-        let c = c * rgb(texels[0]);
-        let (e, mapped) = cache.maps(f, texels, c);
+        let c = *c * rgb(texels[i][0]);
+        let (e, mapped) = cache.maps(f, texels[i], c);
         let m = mapped.unwrap_or_else(|| tinted(&cache.material, c));
-        batch.points.set(base + i, p.into(), n.into(), Vec3::ONE);
+        batch
+            .points
+            .set(base + i, (*p).into(), (*n).into(), Vec3::ONE);
         batch.materials.set(base + i, &m);
         batch.emission[base + i] = e;
     }
@@ -1011,11 +1017,13 @@ fn open_group(
     0
 }
 
-/// The lanes of the group of four samples `gid` when its visible samples show triangles of
-/// one material, mapped (emissive or metallic-roughness maps) or not as `mapped` asks
-/// ([`GroupLanes`]; empty lanes repeat a visible one). `None` for a group with a
+/// The lanes of the group of four samples `gid` into `out` when its visible samples show
+/// triangles of one material, mapped (emissive or metallic-roughness maps) or not as `mapped`
+/// asks (empty lanes repeat a visible one). Returns a cache way holding one of the group's
+/// triangles, and so their material; `None` (with `out` partly written) for a group with a
 /// forward-shaded sample, no visible sample, several materials or the other kind of material.
-// Inlined into both callers: the unmapped one is on the hot path of textured frames.
+// Inlined into both callers: the unmapped one is on the hot path of textured frames. Written
+// into the caller's lanes: returned, they were copied through `memcpy`.
 #[allow(clippy::inline_always)]
 #[inline(always)]
 fn group_lanes(
@@ -1024,14 +1032,14 @@ fn group_lanes(
     gid: &[u32; GROUP],
     za: &[Vec4; GROUP],
     mapped: bool,
-) -> Option<GroupLanes> {
+    out: &mut GroupLanes,
+) -> Option<usize> {
     if gid.iter().any(|&i| (GBUFFER..EMPTY).contains(&i)) {
         return None;
     }
     // One division for the four lanes, before the loads of their triangles.
     let (b1, b2) = weights4(za);
-    let mut lanes = [(Vec3A::ZERO, Vec3A::ZERO, Vec3::ONE); GROUP];
-    let mut uvd = [UvAt::default(); GROUP];
+    let GroupLanes { points, uvd } = out;
     let mut key = None;
     let mut first = usize::MAX;
     for (i, &id) in gid.iter().enumerate() {
@@ -1044,7 +1052,7 @@ fn group_lanes(
         if cache.mapped != mapped {
             return None;
         }
-        lanes[i] = cache.point_with(Vec3::ONE, b1[i], b2[i]);
+        points[i] = cache.point_with(Vec3::ONE, b1[i], b2[i]);
         uvd[i] = cache.uv_at(za[i]);
         match key {
             None => {
@@ -1060,26 +1068,28 @@ fn group_lanes(
     }
     for (i, &id) in gid.iter().enumerate() {
         if id == EMPTY {
-            lanes[i] = lanes[first];
+            points[i] = points[first];
             uvd[i] = uvd[first];
         }
     }
-    Some(GroupLanes {
-        // Every lane's triangle has the material, so whichever is left in the first lane's way.
-        entry: way(gid[first]),
-        points: lanes,
-        uvd,
-    })
+    // Every lane's triangle has the material, so whichever is left in the first lane's way.
+    Some(way(gid[first]))
 }
 
-/// What [`group_lanes`] finds of a group.
+/// The lanes of a group ([`group_lanes`]).
 struct GroupLanes {
-    /// A cache way holding one of the group's triangles, and so their material.
-    entry: usize,
     /// Each lane's `(p, N, tint)`, the tint not yet times the texture.
     points: [(Vec3A, Vec3A, Vec3); GROUP],
     /// Each lane's texture coordinates and their derivatives.
     uvd: [UvAt; GROUP],
+}
+
+impl GroupLanes {
+    /// Lanes to be written by [`group_lanes`] (all zero: cleared in registers, not copied).
+    const UNSET: Self = Self {
+        points: [(Vec3A::ZERO, Vec3A::ZERO, Vec3::ZERO); GROUP],
+        uvd: [(glam::Vec2::ZERO, glam::Vec2::ZERO, glam::Vec2::ZERO); GROUP],
+    };
 }
 
 /// Gathers the group of four samples at `g0` whose visible samples show several triangles (or
@@ -1096,14 +1106,11 @@ fn gather_lanes(
     za: &[Vec4; GROUP],
     g0: usize,
 ) -> bool {
-    let Some(GroupLanes {
-        entry,
-        points: mut lanes,
-        uvd,
-    }) = group_lanes(f, caches, gid, za, false)
-    else {
+    let mut group = GroupLanes::UNSET;
+    let Some(entry) = group_lanes(f, caches, gid, za, false, &mut group) else {
         return false;
     };
+    let GroupLanes { points: lanes, uvd } = &mut group;
     let cache = &caches[entry];
     let (tinted, textured) = (cache.tinted || cache.textured, cache.textured);
     // One material, so one texture: its four lanes sampled together, then the tint times the
@@ -1118,11 +1125,12 @@ fn gather_lanes(
     let lane = open_group(gathered, nb, cache.material_key, &cache.material, g0);
     let pts = &mut gathered[*nb - 1].points;
     let xyz = |m: Mat4| [m.x_axis, m.y_axis, m.z_axis];
-    let p = xyz(transpose4(map4(lanes, |l| l.0.extend(0.0))));
-    let n = xyz(transpose4(map4(lanes, |l| l.1.extend(0.0))));
+    let lanes = &*lanes;
+    let p = xyz(transpose4(map4([0, 1, 2, 3], |i| lanes[i].0.extend(0.0))));
+    let n = xyz(transpose4(map4([0, 1, 2, 3], |i| lanes[i].1.extend(0.0))));
     // Untinted lanes have t = 1 (what `point_with` returns): no transpose for them.
     let t = if tinted {
-        xyz(transpose4(map4(lanes, |l| l.2.extend(0.0))))
+        xyz(transpose4(map4([0, 1, 2, 3], |i| lanes[i].2.extend(0.0))))
     } else {
         [Vec4::ONE; 3]
     };
