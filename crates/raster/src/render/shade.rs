@@ -656,9 +656,11 @@ pub(super) fn shade_tile(
         }
         None
     };
+    let bg = f.settings.background;
     let mut color = Sink {
         color,
         rgba: buffer,
+        background: [bg.x, bg.y, bg.z, 0.0],
     };
     let color = &mut color;
     let mode = f.settings.shading;
@@ -681,7 +683,12 @@ pub(super) fn shade_tile(
             let id = gid[0];
             let uniform = *gid == [id; GROUP];
             if uniform && id == EMPTY {
+                color.background4(start, gid);
                 continue;
+            }
+            if !uniform {
+                // The empty samples of an edge group, now: the paths below store the others.
+                color.background4(start, gid);
             }
             // Forward Phong: the points are in the G-buffer, one vector a sample.
             if batched
@@ -784,15 +791,6 @@ pub(super) fn shade_tile(
             }));
             let start = start as usize;
             color.put4(start, &c, ids[start..start + GROUP].try_into().unwrap());
-        }
-    }
-    if let Some(px) = &mut color.rgba {
-        // The rest of the copy resolve: the background, alpha 0, at every empty sample.
-        let bg = f.settings.background;
-        for (d, &id) in px.iter_mut().zip(&ids[..n]) {
-            if id == EMPTY {
-                *d = [bg.x, bg.y, bg.z, 0.0];
-            }
         }
     }
     shaded
@@ -928,7 +926,7 @@ fn shade_samples(
     for k in range {
         let (id, a) = (ids[k], zpq[k]);
         match id {
-            EMPTY => {}
+            EMPTY => color.background(k),
             FORWARD => color.put(k, stored(Vec3::new(a.y, a.z, a.w))),
             GBUFFER.. => {
                 shaded += 1;
@@ -944,13 +942,40 @@ fn shade_samples(
 }
 
 /// Where pass 2 puts a sample's colour: the tile's colour buffer, or (with one sample per
-/// pixel and nothing blended, where the resolve is a copy) the tile's pixels, alpha 1.
+/// pixel and nothing blended, where the resolve is a copy) the tile's pixels, alpha 1, and
+/// there the background, alpha 0, at the empty samples.
 struct Sink<'a, 'o> {
     color: &'a mut Vec<Vec3>,
     rgba: Option<&'o mut [[f32; 4]]>,
+    /// The pixel of an empty sample.
+    background: [f32; 4],
 }
 
 impl Sink<'_, '_> {
+    /// Empty sample `k`: the background in the tile's pixels (the resolve counts it
+    /// otherwise).
+    #[inline]
+    fn background(&mut self, k: usize) {
+        if let Some(px) = &mut self.rgba {
+            px[k] = self.background;
+        }
+    }
+
+    /// The background at the empty samples of the group at `k`.
+    // Once per group at the edges of what is drawn, and for every empty group.
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
+    fn background4(&mut self, k: usize, ids: &[u32; GROUP]) {
+        if let Some(px) = &mut self.rgba {
+            let out: &mut [[f32; 4]; GROUP] = (&mut px[k..k + GROUP]).try_into().unwrap();
+            for lane in 0..GROUP {
+                if ids[lane] == EMPTY {
+                    out[lane] = self.background;
+                }
+            }
+        }
+    }
+
     #[inline]
     fn put(&mut self, k: usize, c: Vec3) {
         match &mut self.rgba {
