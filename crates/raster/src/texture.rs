@@ -145,6 +145,36 @@ fn byte_to_linear(data: bool) -> &'static [f32; 256] {
     }
 }
 
+/// Which channels of a texel a read decodes: bit `c` for channel `c` (R = 1, G = 2, B = 4,
+/// A = 8); the others read as 0. Each decoded channel has the bits of a read of all four.
+pub(crate) type Channels = u8;
+/// All four channels.
+pub(crate) const RGBA: Channels = 0b1111;
+/// Colour without alpha (a base colour or an emission when shading).
+pub(crate) const RGB: Channels = 0b0111;
+/// Green and blue (glTF's roughness and metallic).
+pub(crate) const GB: Channels = 0b0110;
+
+/// [`decode`] of the channels `C` only, the others 0: a table lookup saved per channel left
+/// out (the lookups are most of a texture read).
+#[allow(clippy::inline_always)]
+#[inline(always)]
+fn decode_channels<const C: Channels>(t: [u8; 4], lut: &[f32; 256]) -> Vec4 {
+    let channel = |c: usize, lut: &[f32; 256]| {
+        if C & (1 << c) != 0 {
+            lut[usize::from(t[c])]
+        } else {
+            0.0
+        }
+    };
+    Vec4::new(
+        channel(0, lut),
+        channel(1, lut),
+        channel(2, lut),
+        channel(3, &UNORM_TO_LINEAR),
+    )
+}
+
 /// A stored texel as linear RGBA: RGB through `lut` ([`byte_to_linear`]), alpha `b / 255`.
 #[inline]
 fn decode(t: [u8; 4], lut: &[f32; 256]) -> Vec4 {
@@ -501,7 +531,7 @@ impl Texture {
     /// Non-finite coordinates read texel 0.
     #[must_use]
     pub fn sample_level(&self, uv: Vec2, level: usize) -> Vec4 {
-        self.filter(&self.taps(uv, level))
+        self.filter::<RGBA>(&self.taps(uv, level))
     }
 
     /// Where [`Texture::sample_level`] reads level `level` at `uv`: what depends on the level's
@@ -532,10 +562,10 @@ impl Texture {
     // Six times a sample of a glTF material; as calls they cost 4 % of such a frame.
     #[allow(clippy::inline_always)]
     #[inline(always)]
-    fn filter(&self, t: &Taps) -> Vec4 {
+    fn filter<const C: Channels>(&self, t: &Taps) -> Vec4 {
         let texels = &self.levels[t.level].texels;
         let lut = self.lut();
-        let at = |row: usize, col: usize| decode(texels[row + col], lut);
+        let at = |row: usize, col: usize| decode_channels::<C>(texels[row + col], lut);
         let [r0, r1] = t.rows;
         let [c0, c1] = t.cols;
         let top = at(r0, c0).lerp(at(r0, c1), t.fx);
@@ -581,7 +611,7 @@ impl Texture {
     /// `uv` from one pixel to the next along the screen's x and y.
     #[must_use]
     pub fn sample(&self, uv: Vec2, duv_dx: Vec2, duv_dy: Vec2) -> Vec4 {
-        let [s] = self.sample_lanes(&[(uv, duv_dx, duv_dy)]);
+        let [s] = self.sample_lanes::<1, RGBA>(&[(uv, duv_dx, duv_dy)]);
         s
     }
 
@@ -596,15 +626,19 @@ impl Texture {
 
     /// [`Texture::sample`] at `L` points `(uv, d uv / dx, d uv / dy)` at once, each step done
     /// for every point before the next (the points' chains of dependent operations, from the
-    /// `log2` to the texel reads, then overlap), each result the bits of its own `sample`.
+    /// `log2` to the texel reads, then overlap), each result the bits of its own `sample` in
+    /// the channels `C` (the others 0).
     #[inline]
-    pub(crate) fn sample_lanes<const L: usize>(&self, uvd: &[UvAt; L]) -> [Vec4; L] {
+    pub(crate) fn sample_lanes<const L: usize, const C: Channels>(
+        &self,
+        uvd: &[UvAt; L],
+    ) -> [Vec4; L] {
         let lambda = uvd.map(|(_, dx, dy)| self.lod(dx, dy));
         let levels = lambda.map(|lambda| self.levels_at(lambda));
         let near: [Taps; L] = std::array::from_fn(|i| self.taps(uvd[i].0, levels[i].0));
-        let a = near.map(|t| self.filter(&t));
+        let a = near.map(|t| self.filter::<C>(&t));
         std::array::from_fn(|i| match levels[i] {
-            (k, Some(f)) => a[i].lerp(self.filter(&self.taps(uvd[i].0, k + 1)), f),
+            (k, Some(f)) => a[i].lerp(self.filter::<C>(&self.taps(uvd[i].0, k + 1)), f),
             (_, None) => a[i],
         })
     }
@@ -625,7 +659,8 @@ struct Taps {
 pub(crate) type UvAt = (Vec2, Vec2, Vec2);
 
 /// The trilinear samples ([`Texture::sample`]) of several textures at `L` points, `None`
-/// where there is no texture, each with the bits of its own `sample`.
+/// where there is no texture, each with the bits of its own `sample` in its `channels` (the
+/// others 0).
 ///
 /// Textures with the first one's sizes and wrap modes share its level of detail and texel
 /// positions (a glTF material's maps usually do): one `log2` and one set of wrapped indices a
@@ -634,6 +669,7 @@ pub(crate) type UvAt = (Vec2, Vec2, Vec2);
 #[inline]
 pub(crate) fn sample_each<const N: usize, const L: usize>(
     textures: [Option<&Texture>; N],
+    channels: [Channels; N],
     points: &[UvAt; L],
 ) -> [[Option<Vec4>; N]; L] {
     let Some(first) = textures.iter().flatten().next() else {
@@ -655,20 +691,39 @@ pub(crate) fn sample_each<const N: usize, const L: usize>(
     let mut out = [[None; N]; L];
     for (j, t) in textures.into_iter().enumerate() {
         let Some(t) = t else { continue };
-        if !t.same_footprint(first) {
-            let samples = t.sample_lanes(points);
-            for i in 0..L {
-                out[i][j] = Some(samples[i]);
-            }
-            continue;
-        }
+        let samples = match channels[j] {
+            RGB => each_point::<L, RGB>(t, first, points, &near, &far),
+            GB => each_point::<L, GB>(t, first, points, &near, &far),
+            _ => each_point::<L, RGBA>(t, first, points, &near, &far),
+        };
         for i in 0..L {
-            let a = t.filter(&near[i]);
-            out[i][j] = Some(match &far[i] {
-                Some((far, f)) => a.lerp(t.filter(far), *f),
-                None => a,
-            });
+            out[i][j] = Some(samples[i]);
         }
+    }
+    out
+}
+
+/// [`sample_each`]'s samples of one texture `t` in channels `C`, at the taps `near` and `far`
+/// of texture `first` where `t` has its footprint.
+#[allow(clippy::inline_always)]
+#[inline(always)]
+fn each_point<const L: usize, const C: Channels>(
+    t: &Texture,
+    first: &Texture,
+    points: &[UvAt; L],
+    near: &[Taps; L],
+    far: &[Option<(Taps, f32)>; L],
+) -> [Vec4; L] {
+    if !t.same_footprint(first) {
+        return t.sample_lanes::<L, C>(points);
+    }
+    let mut out = [Vec4::ZERO; L];
+    for i in 0..L {
+        let a = t.filter::<C>(&near[i]);
+        out[i] = match &far[i] {
+            Some((far, f)) => a.lerp(t.filter::<C>(far), *f),
+            None => a,
+        };
     }
     out
 }
@@ -1205,8 +1260,28 @@ mod tests {
                     Some(&other),
                     Some(&clamped),
                 ],
+                [RGBA; 5],
                 &[(uv, dx, dy)],
             );
+            // Fewer channels: the same bits in those, 0 in the others.
+            let [fewer] = sample_each(
+                [Some(&colour), Some(&data), Some(&other)],
+                [RGB, GB, GB],
+                &[(uv, dx, dy)],
+            );
+            let keep = |v: Option<Vec4>, mask: [bool; 4]| {
+                v.map(|v| {
+                    let a = v.to_array();
+                    std::array::from_fn::<u32, 4, _>(|c| if mask[c] { a[c].to_bits() } else { 0 })
+                })
+            };
+            let (rgb, gb) = ([true, true, true, false], [false, true, true, false]);
+            let full = |t: &Texture| Some(t.sample(uv, dx, dy));
+            assert_eq!(keep(fewer[0], rgb), keep(full(&colour), rgb));
+            assert_eq!(keep(fewer[1], gb), keep(full(&data), gb));
+            assert_eq!(keep(fewer[2], gb), keep(full(&other), gb));
+            assert_eq!(fewer.map(|v| v.map(|v| v.w)), [Some(0.0); 3]);
+            assert_eq!(fewer[1].map(|v| v.x), Some(0.0));
             let bits = together.map(|t| t.map(|t| t.to_array().map(f32::to_bits)));
             assert_eq!(bits[0], Some(alone(&colour)), "{uv} {dx} {dy}");
             assert_eq!(bits[1], None);
@@ -1215,7 +1290,11 @@ mod tests {
             assert_eq!(bits[4], Some(alone(&clamped)), "{uv} {dx} {dy}");
         }
         assert_eq!(
-            sample_each::<2, 1>([None, None], &[(Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)]),
+            sample_each::<2, 1>(
+                [None, None],
+                [RGBA; 2],
+                &[(Vec2::ZERO, Vec2::ZERO, Vec2::ZERO)]
+            ),
             [[None; 2]]
         );
     }
@@ -1249,8 +1328,8 @@ mod tests {
                     Vec2::new(0.0, s),
                 )
             });
-            let lanes = t.sample_lanes(&points);
-            let each = sample_each([Some(&t), Some(&same), Some(&other)], &points);
+            let lanes = t.sample_lanes::<4, RGBA>(&points);
+            let each = sample_each([Some(&t), Some(&same), Some(&other)], [RGBA; 3], &points);
             for ((point, lane), each) in points.into_iter().zip(lanes).zip(each) {
                 assert_eq!(bits(lane), alone(&t, point), "{point:?}");
                 for (tex, got) in [&t, &same, &other].into_iter().zip(each) {

@@ -17,7 +17,7 @@
 use glam::{Mat4, Vec3, Vec3A, Vec4};
 use illum_lighting::{LANES, Lanes, Lighting, Material, MaterialBatch, PointBatch};
 
-use crate::texture::{UvAt, UvSetup, sample_each};
+use crate::texture::{GB, RGB, UvAt, UvSetup, sample_each};
 
 use super::{Frame, tinted};
 use crate::raster::{EMPTY, FORWARD, GBUFFER, GBuffer, Tile, TileScratch};
@@ -53,6 +53,10 @@ pub(super) struct ShadeCache {
     n4: Splat,
     c4: Splat,
 }
+
+/// The channels shading reads of [`ShadeCache::textures`]: the colour and emission without
+/// alpha (alpha only masks and blends, which read their own), roughness and metallic.
+const TEXEL_CHANNELS: [crate::texture::Channels; 3] = [RGB, RGB, GB];
 
 /// A texel's RGB, white where there is no texture.
 #[inline]
@@ -202,7 +206,7 @@ impl ShadeCache {
     /// together ([`sample_each`]).
     #[inline]
     fn texels(&self, f: &Frame<'_, '_>, uvd: UvAt) -> [Option<Vec4>; 3] {
-        let [texels] = sample_each(self.textures(f), &[uvd]);
+        let [texels] = sample_each(self.textures(f), TEXEL_CHANNELS, &[uvd]);
         texels
     }
 
@@ -835,7 +839,7 @@ fn shade_mapped(
     };
     let GroupLanes { points, uvd } = &lanes;
     let cache = &caches[entry];
-    let texels = sample_each(cache.textures(f), uvd);
+    let texels = sample_each(cache.textures(f), TEXEL_CHANNELS, uvd);
     let base = batch.groups * GROUP;
     // By index: iterating the arrays by value copied them through `memcpy`.
     for i in 0..GROUP {
@@ -1142,7 +1146,7 @@ fn gather_lanes(
     // texel, as the sample-by-sample path does.
     let texture = if textured { cache.textures(f)[0] } else { None };
     if let Some(texture) = texture {
-        let texels = texture.sample_lanes(uvd);
+        let texels = texture.sample_lanes::<GROUP, RGB>(uvd);
         for (lane, texel) in lanes.iter_mut().zip(texels) {
             lane.2 *= texel.truncate();
         }
