@@ -291,10 +291,17 @@ impl Visibility for AllVisible {
 #[test]
 fn mapped_groups_and_single_samples_agree_to_the_bit() {
     let mut g = common::uv_sphere(24, Material::grey(0.3, 0.6, 0.4, 20.0));
-    // A second material on a band of faces, and vertex colours: groups split and tinted.
+    // Two more materials on bands of faces, one mapped with other maps and one without maps,
+    // and vertex colours: groups split and tinted, and batches of two groups with different
+    // mapped materials (their texels read group by group).
     g.materials.push(Material::grey(0.2, 0.5, 0.5, 30.0));
+    g.materials.push(Material::grey(0.1, 0.4, 0.6, 12.0));
     for (i, m) in g.face_materials.iter_mut().enumerate() {
-        *m = u32::from(i % 48 < 8);
+        *m = match i % 48 {
+            0..8 => 1,
+            8..14 => 2,
+            _ => 0,
+        };
     }
     g.colors = Some(g.positions.iter().map(|p| p.abs() * 0.5 + 0.5).collect());
     let uvs: Vec<Vec2> = g
@@ -312,19 +319,26 @@ fn mapped_groups_and_single_samples_agree_to_the_bit() {
     let base = Texture::from_srgb8(32, 16, bytes(512, 3), r, r).unwrap();
     let map = Texture::from_data8(32, 16, bytes(512, 5), r, r).unwrap();
     let glow = Texture::from_srgb8(8, 8, bytes(64, 11), r, WrapMode::ClampToEdge).unwrap();
+    let other_map = Texture::from_data8(16, 16, bytes(256, 9), r, r).unwrap();
     let mr = MetalRough {
         texture: &map,
         base_color: Vec3::new(0.9, 0.7, 0.5),
         metallic: 1.0,
         roughness: 1.0,
     };
+    let other_mr = MetalRough {
+        texture: &other_map,
+        base_color: Vec3::new(0.4, 0.8, 0.6),
+        metallic: 0.5,
+        roughness: 0.7,
+    };
     let surface = Surface {
         uvs: &uvs,
-        textures: &[Some(&base), Some(&base)],
-        alpha_cutoff: &[0.0, 0.0],
-        emissive: &[Vec3::splat(0.3), Vec3::ZERO],
-        emissive_textures: &[Some(&glow), None],
-        metal_rough: &[Some(mr), None],
+        textures: &[Some(&base), Some(&base), Some(&base)],
+        alpha_cutoff: &[0.0; 3],
+        emissive: &[Vec3::splat(0.3), Vec3::new(0.1, 0.0, 0.2), Vec3::ZERO],
+        emissive_textures: &[Some(&glow), None, None],
+        metal_rough: &[Some(mr), Some(other_mr), None],
         ..Surface::default()
     };
     let lighting = Lighting {

@@ -213,26 +213,17 @@ impl ShadeCache {
     /// The maps' part of a sample of a mapped material, from its emissive and
     /// metallic-roughness texels ([`ShadeCache::texels`]): the emission `E T_e(uv)`, and in
     /// Phong mode the material of the metallic-roughness map for base colour tint `tint`.
-    #[inline]
+    // Once per mapped sample; as a call its result came back through memory, read wider than
+    // written (a stalled store forward).
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
     fn maps(
         &self,
         f: &Frame<'_, '_>,
-        [_, emissive, metal_rough]: [Option<Vec4>; 3],
+        texels: [Option<Vec4>; 3],
         tint: Vec3,
     ) -> (Vec3, Option<Material>) {
-        let Some(surface) = f.surfaces[self.tex_key.0 as usize].as_ref() else {
-            return (Vec3::ZERO, None);
-        };
-        let mat = self.tex_key.1 as usize;
-        let e = surface.emission_with(mat, emissive);
-        let m = match f.settings.shading {
-            ShadingMode::Phong => surface
-                .metal_rough_of(mat)
-                .zip(metal_rough)
-                .map(|(mr, t)| mr.with_texel(tint, t)),
-            _ => None,
-        };
-        (e, m)
+        maps_of(f, self.tex_key, texels, tint)
     }
 
     /// Makes this entry hold primitive `id`.
@@ -800,11 +791,42 @@ pub(super) fn shade_tile(
     shaded
 }
 
+/// [`ShadeCache::maps`] for material `tex_key = (mesh, material)`.
+#[allow(clippy::inline_always)]
+#[inline(always)]
+fn maps_of(
+    f: &Frame<'_, '_>,
+    tex_key: (u32, u32),
+    [_, emissive, metal_rough]: [Option<Vec4>; 3],
+    tint: Vec3,
+) -> (Vec3, Option<Material>) {
+    let Some(surface) = f.surfaces[tex_key.0 as usize].as_ref() else {
+        return (Vec3::ZERO, None);
+    };
+    let mat = tex_key.1 as usize;
+    let e = surface.emission_with(mat, emissive);
+    let m = match f.settings.shading {
+        ShadingMode::Phong => surface
+            .metal_rough_of(mat)
+            .zip(metal_rough)
+            .map(|(mr, t)| mr.with_texel(tint, t)),
+        _ => None,
+    };
+    (e, m)
+}
+
 /// Two groups of four samples of mapped materials (emissive or metallic-roughness maps), whose
-/// material changes from sample to sample: lit together with a material per lane
-/// ([`Lighting::shade_batch_each`]).
+/// material changes from sample to sample: their texels read together, then lit together
+/// with a material per lane ([`Lighting::shade_batch_each`]).
 #[derive(Clone, Copy, Default)]
-struct MappedBatch {
+struct MappedBatch<'m> {
+    /// Each lane's `(p, N, tint)` and texture coordinates, as [`group_lanes`] gives them.
+    lanes: [(Vec3A, Vec3A, Vec3); LANES],
+    uvd: [UvAt; LANES],
+    /// Each group's textures ([`ShadeCache::textures`]), material and `(mesh, material)`.
+    textures: [[Option<&'m Texture>; 3]; 2],
+    material: [Material; 2],
+    tex_key: [(u32, u32); 2],
     /// The points, untinted: the tint is in each lane's material.
     points: PointBatch,
     materials: MaterialBatch,
@@ -816,45 +838,33 @@ struct MappedBatch {
 }
 
 /// Gathers the group of four samples at `start` into `batch` when its visible samples show
-/// triangles of one mapped material (Phong without a visibility hook): the texels of its four
-/// lanes are read together ([`sample_each`]) and each lane's material and emission made from
-/// them, as [`ShadeCache::shade`] does sample by sample. A full batch is lit at once
-/// ([`shade_mapped_batch`]). Returns `false`, gathering nothing, for any other group.
+/// triangles of one mapped material (Phong without a visibility hook); a full batch is
+/// shaded at once ([`shade_mapped_batch`]). Returns `false`, gathering nothing, for any other
+/// group.
 // Out of line: inlined, its size cost the other paths of pass 2 about 2 %.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
-fn shade_mapped(
-    f: &Frame<'_, '_>,
+fn shade_mapped<'m>(
+    f: &Frame<'_, 'm>,
     caches: &mut [ShadeCache; CACHE_WAYS],
-    batch: &mut MappedBatch,
+    batch: &mut MappedBatch<'m>,
     color: &mut Sink<'_, '_>,
     ids: &[u32],
     gid: &[u32; GROUP],
     za: &[Vec4; GROUP],
     start: usize,
 ) -> bool {
-    let mut lanes = GroupLanes::UNSET;
-    let Some(entry) = group_lanes(f, caches, gid, za, true, &mut lanes) else {
+    let g = batch.groups;
+    let lanes = (&mut batch.lanes[g * GROUP..][..GROUP]).try_into().unwrap();
+    let uvd = (&mut batch.uvd[g * GROUP..][..GROUP]).try_into().unwrap();
+    let Some(entry) = group_lanes(f, caches, gid, za, true, lanes, uvd) else {
         return false;
     };
-    let GroupLanes { points, uvd } = &lanes;
     let cache = &caches[entry];
-    let texels = sample_each(cache.textures(f), TEXEL_CHANNELS, uvd);
-    let base = batch.groups * GROUP;
-    // By index: iterating the arrays by value copied them through `memcpy`.
-    for i in 0..GROUP {
-        let (p, n, c) = &points[i];
-        // The tint times the texture's colour, as `point_with` gives it.
-        let c = *c * rgb(texels[i][0]);
-        let (e, mapped) = cache.maps(f, texels[i], c);
-        let m = mapped.unwrap_or_else(|| tinted(&cache.material, c));
-        batch
-            .points
-            .set(base + i, (*p).into(), (*n).into(), Vec3::ONE);
-        batch.materials.set(base + i, &m);
-        batch.emission[base + i] = e;
-    }
-    batch.start[batch.groups] = start;
+    batch.textures[g] = cache.textures(f);
+    batch.material[g] = cache.material;
+    batch.tex_key[g] = cache.tex_key;
+    batch.start[g] = start;
     batch.groups += 1;
     if batch.groups == 2 {
         shade_mapped_batch(f, batch, color, ids);
@@ -862,23 +872,55 @@ fn shade_mapped(
     true
 }
 
-/// Lights the groups gathered in `batch` and stores their colours, as [`Shader::shade`] and
-/// [`stored`] would sample by sample: a non-finite colour black, a finite one capped at
-/// [`MAX_RADIANCE`], then the emission added. A missing second group repeats the first.
+/// Shades the groups gathered in `batch`: reads their texels ([`sample_each`], both groups'
+/// eight points at once when they read the same textures, so that more reads are in flight),
+/// makes each lane's material and emission from them, as [`ShadeCache::shade`] does sample by
+/// sample, lights the lanes and stores their colours as [`Shader::shade`] and [`stored`]
+/// would: a non-finite colour black, a finite one capped at [`MAX_RADIANCE`], then the
+/// emission added. A missing second group repeats the first.
 ///
 /// [`Shader::shade`]: super::Shader::shade
 /// [`MAX_RADIANCE`]: super::MAX_RADIANCE
 #[inline(never)]
 fn shade_mapped_batch(
     f: &Frame<'_, '_>,
-    batch: &mut MappedBatch,
+    batch: &mut MappedBatch<'_>,
     color: &mut Sink<'_, '_>,
     ids: &[u32],
 ) {
-    if batch.groups == 0 {
+    let groups = batch.groups;
+    if groups == 0 {
         return;
     }
-    if batch.groups == 1 {
+    let same = |a: Option<&Texture>, b: Option<&Texture>| match (a, b) {
+        (Some(a), Some(b)) => std::ptr::eq(a, b),
+        (a, b) => a.is_none() && b.is_none(),
+    };
+    let texels = if groups == 2 && (0..3).all(|t| same(batch.textures[0][t], batch.textures[1][t]))
+    {
+        sample_each(batch.textures[0], TEXEL_CHANNELS, &batch.uvd)
+    } else {
+        let mut texels = [[None; 3]; LANES];
+        for g in 0..groups {
+            let uvd: &[UvAt; GROUP] = (&batch.uvd[g * GROUP..][..GROUP]).try_into().unwrap();
+            let half = sample_each(batch.textures[g], TEXEL_CHANNELS, uvd);
+            texels[g * GROUP..][..GROUP].copy_from_slice(&half);
+        }
+        texels
+    };
+    // By reference: iterating the arrays by value copied them through `memcpy`.
+    for (i, texels) in texels.iter().enumerate().take(groups * GROUP) {
+        let g = i / GROUP;
+        let (p, n, c) = &batch.lanes[i];
+        // The tint times the texture's colour, as `point_with` gives it.
+        let c = *c * rgb(texels[0]);
+        let (e, mapped) = maps_of(f, batch.tex_key[g], *texels, c);
+        let m = mapped.unwrap_or_else(|| tinted(&batch.material[g], c));
+        batch.points.set(i, (*p).into(), (*n).into(), Vec3::ONE);
+        batch.materials.set(i, &m);
+        batch.emission[i] = e;
+    }
+    if groups == 1 {
         let (pts, mats) = (&mut batch.points, &mut batch.materials);
         for c in 0..3 {
             pts.p[c].copy_within(0..GROUP, GROUP);
@@ -894,7 +936,7 @@ fn shade_mapped_batch(
         .lighting
         .shade_batch_each(&batch.materials, &batch.points, f.shader.eye);
     let cap = Vec4::splat(super::MAX_RADIANCE);
-    for (grp, &start) in batch.start[..batch.groups].iter().enumerate() {
+    for (grp, &start) in batch.start[..groups].iter().enumerate() {
         let lane = grp * GROUP;
         let c = map3([0, 1, 2], |c| {
             Vec4::from_slice(&colors[c][lane..lane + GROUP])
@@ -1061,14 +1103,14 @@ fn group_lanes(
     gid: &[u32; GROUP],
     za: &[Vec4; GROUP],
     mapped: bool,
-    out: &mut GroupLanes,
+    points: &mut [(Vec3A, Vec3A, Vec3); GROUP],
+    uvd: &mut [UvAt; GROUP],
 ) -> Option<usize> {
     if gid.iter().any(|&i| (GBUFFER..EMPTY).contains(&i)) {
         return None;
     }
     // One division for the four lanes, before the loads of their triangles.
     let (b1, b2) = weights4(za);
-    let GroupLanes { points, uvd } = out;
     let mut key = None;
     let mut first = usize::MAX;
     for (i, &id) in gid.iter().enumerate() {
@@ -1136,10 +1178,10 @@ fn gather_lanes(
     g0: usize,
 ) -> bool {
     let mut group = GroupLanes::UNSET;
-    let Some(entry) = group_lanes(f, caches, gid, za, false, &mut group) else {
+    let GroupLanes { points: lanes, uvd } = &mut group;
+    let Some(entry) = group_lanes(f, caches, gid, za, false, lanes, uvd) else {
         return false;
     };
-    let GroupLanes { points: lanes, uvd } = &mut group;
     let cache = &caches[entry];
     let (tinted, textured) = (cache.tinted || cache.textured, cache.textured);
     // One material, so one texture: its four lanes sampled together, then the tint times the
