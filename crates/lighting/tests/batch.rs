@@ -112,6 +112,27 @@ fn head_on_lane_sums_the_three_terms() {
     }
 }
 
+/// A point light (position and attenuation `(p, K)` from `light`), a directional light
+/// (direction `light.1`) and a spot light of exponent `spot`, with Blinn's or Phong's term.
+fn three_lights(light: (Vec3, Vec3, f32, f32), spot: f32, blinn: bool) -> Lighting {
+    Lighting {
+        ambient: Vec3::new(0.2, 0.3, 0.4),
+        lights: vec![
+            Light::point(light.0, Vec3::new(1.0, 0.9, 0.8)).with_attenuation(Attenuation {
+                p: light.2,
+                k: light.3,
+            }),
+            Light::directional(light.1, Vec3::new(0.5, 0.6, 0.7)),
+            Light::spot(Vec3::new(0.0, 0.0, 4.0), Vec3::NEG_Z, Vec3::ONE, 35.0, spot),
+        ],
+        specular: if blinn {
+            SpecularModel::Blinn
+        } else {
+            SpecularModel::Phong
+        },
+    }
+}
+
 fn any_f32() -> impl Strategy<Value = f32> {
     prop_oneof![
         8 => -4.0f32..4.0,
@@ -138,16 +159,7 @@ proptest! {
         blinn in any::<bool>(),
         eye in any_v3(),
     ) {
-        let lighting = Lighting {
-            ambient: Vec3::new(0.2, 0.3, 0.4),
-            lights: vec![
-                Light::point(light.0, Vec3::new(1.0, 0.9, 0.8))
-                    .with_attenuation(Attenuation { p: light.2, k: light.3 }),
-                Light::directional(light.1, Vec3::new(0.5, 0.6, 0.7)),
-                Light::spot(Vec3::new(0.0, 0.0, 4.0), Vec3::NEG_Z, Vec3::ONE, 35.0, 3.0),
-            ],
-            specular: if blinn { SpecularModel::Blinn } else { SpecularModel::Phong },
-        };
+        let lighting = three_lights(light, 3.0, blinn);
         let m = Material::new(Vec3::splat(0.3), Vec3::new(0.7, 0.5, 0.3), Vec3::splat(0.5), n);
         let mut batch = PointBatch::default();
         for (i, (p, nrm, t)) in pts.iter().enumerate() {
@@ -195,16 +207,7 @@ proptest! {
         blinn in any::<bool>(),
         eye in v3(),
     ) {
-        let lighting = Lighting {
-            ambient: Vec3::new(0.2, 0.3, 0.4),
-            lights: vec![
-                Light::point(light.0, Vec3::new(1.0, 0.9, 0.8))
-                    .with_attenuation(Attenuation { p: light.2, k: light.3 }),
-                Light::directional(light.1, Vec3::new(0.5, 0.6, 0.7)),
-                Light::spot(Vec3::new(0.0, 0.0, 4.0), Vec3::NEG_Z, Vec3::ONE, 35.0, 3.5),
-            ],
-            specular: if blinn { SpecularModel::Blinn } else { SpecularModel::Phong },
-        };
+        let lighting = three_lights(light, 3.5, blinn);
         let (mut batch, mut materials) = (PointBatch::default(), MaterialBatch::default());
         for (i, ((p, nrm, _), m)) in pts.iter().zip(&mats).enumerate() {
             batch.set(i, *p, *nrm, Vec3::ONE);
