@@ -112,6 +112,9 @@ pub(crate) struct TileScratch {
     pub rgba: Vec<[f32; 4]>,
     /// Pass 2: the tile's Phong points, in batches.
     pub gathered: Vec<crate::render::Gathered>,
+    /// The texture coordinates of the textured batches of `gathered` (by batch index; apart,
+    /// so that untextured frames do not carry them through the cache).
+    pub gathered_uvd: Vec<[crate::texture::UvAt; illum_lighting::LANES]>,
     /// The blend pass: the alpha of each sample (1 opaque, 0 empty, between: blended only).
     pub alpha: Vec<f32>,
     /// Forward Phong: the interpolated points of the samples with [`GBUFFER`] ids.

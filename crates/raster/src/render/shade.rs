@@ -561,6 +561,10 @@ pub(crate) struct Gathered {
     groups: usize,
     material: Material,
     key: (u32, u32),
+    /// Whether the material `key` names has a texture: its texels, read when the batch is
+    /// shaded (eight points at once, at the batch's entry of `TileScratch::gathered_uvd`),
+    /// then multiply the tints.
+    textured: bool,
 }
 
 /// A sample's colour as stored: non-finite becomes black and the magnitude is capped, so the
@@ -636,6 +640,7 @@ pub(super) fn shade_tile(
         color,
         rgba,
         gathered,
+        gathered_uvd,
         gbuf,
         ..
     } = s;
@@ -753,7 +758,7 @@ pub(super) fn shade_tile(
                     }
                 }
             }
-            if batched && gather_lanes(f, caches, gathered, &mut nb, gid, za, start) {
+            if batched && gather_lanes(f, caches, gathered, gathered_uvd, &mut nb, gid, za, start) {
                 shaded += gid.iter().filter(|&&i| i < FORWARD).count();
                 continue;
             }
@@ -770,13 +775,20 @@ pub(super) fn shade_tile(
     // values; lanes of empty samples hold a neighbour's point (see `gather_lanes`).
     let lighting = f.shader.lighting;
     let eye = f.shader.eye;
-    for g in &mut gathered[..nb] {
+    for (b, g) in gathered[..nb].iter_mut().enumerate() {
         if g.groups == 1 {
             for c in 0..3 {
                 g.points.p[c].copy_within(0..GROUP, GROUP);
                 g.points.n[c].copy_within(0..GROUP, GROUP);
                 g.points.tint[c].copy_within(0..GROUP, GROUP);
             }
+        }
+        if g.textured {
+            let uvd = &mut gathered_uvd[b];
+            if g.groups == 1 {
+                uvd.copy_within(0..GROUP, GROUP);
+            }
+            textured_tints(f, g, uvd);
         }
         let colors = lighting.shade_batch(&g.material, &g.points, eye);
         for (grp, &start) in g.start[..g.groups].iter().enumerate() {
@@ -1084,6 +1096,7 @@ fn open_group(
     g.groups = 1;
     g.material = *material;
     g.key = key;
+    g.textured = false;
     *nb += 1;
     0
 }
@@ -1156,7 +1169,7 @@ struct GroupLanes {
 }
 
 impl GroupLanes {
-    /// Lanes to be written by [`group_lanes`] (all zero: cleared in registers, not copied).
+    /// Lanes to be written by [`group_lanes`] (all zero: cleared, not copied from a constant).
     const UNSET: Self = Self {
         points: [(Vec3A::ZERO, Vec3A::ZERO, Vec3::ZERO); GROUP],
         uvd: [(glam::Vec2::ZERO, glam::Vec2::ZERO, glam::Vec2::ZERO); GROUP],
@@ -1172,6 +1185,7 @@ fn gather_lanes(
     f: &Frame<'_, '_>,
     caches: &mut [ShadeCache; CACHE_WAYS],
     gathered: &mut Vec<Gathered>,
+    gathered_uvd: &mut Vec<[UvAt; LANES]>,
     nb: &mut usize,
     gid: &[u32; GROUP],
     za: &[Vec4; GROUP],
@@ -1184,17 +1198,17 @@ fn gather_lanes(
     };
     let cache = &caches[entry];
     let (tinted, textured) = (cache.tinted || cache.textured, cache.textured);
-    // One material, so one texture: its four lanes sampled together, then the tint times the
-    // texel, as the sample-by-sample path does.
-    let texture = if textured { cache.textures(f)[0] } else { None };
-    if let Some(texture) = texture {
-        let texels = texture.sample_lanes::<GROUP, RGB>(uvd);
-        for (lane, texel) in lanes.iter_mut().zip(texels) {
-            lane.2 *= texel.truncate();
-        }
-    }
     let lane = open_group(gathered, nb, cache.material_key, &cache.material, g0);
-    let pts = &mut gathered[*nb - 1].points;
+    let batch = &mut gathered[*nb - 1];
+    // One material, so one texture: read when the batch is shaded ([`textured_tints`]).
+    if textured {
+        batch.textured = true;
+        if gathered_uvd.len() < *nb {
+            gathered_uvd.resize(*nb, [UvAt::default(); LANES]);
+        }
+        gathered_uvd[*nb - 1][lane..lane + GROUP].copy_from_slice(uvd);
+    }
+    let pts = &mut batch.points;
     let xyz = |m: Mat4| [m.x_axis, m.y_axis, m.z_axis];
     let lanes = &*lanes;
     let p = xyz(transpose4(map4([0, 1, 2, 3], |i| lanes[i].0.extend(0.0))));
@@ -1220,6 +1234,23 @@ fn put_group(pts: &mut PointBatch, lane: usize, p: &[Vec4; 3], n: &[Vec4; 3], t:
         p[c].write_to_slice(half(&mut pts.p[c], lane));
         n[c].write_to_slice(half(&mut pts.n[c], lane));
         t[c].write_to_slice(half(&mut pts.tint[c], lane));
+    }
+}
+
+/// A textured batch's tints times its texels: its material's texture read at the eight
+/// points together ([`Texture::sample_lanes`], more reads in flight than four), the tint times
+/// the texel's colour as the sample-by-sample path does.
+#[inline(never)]
+fn textured_tints(f: &Frame<'_, '_>, g: &mut Gathered, uvd: &[UvAt; LANES]) {
+    let (m, mat) = (g.key.0 as usize, g.key.1 as usize);
+    let Some(texture) = f.surfaces[m].as_ref().and_then(|s| s.textures[mat]) else {
+        return;
+    };
+    let texels = texture.sample_lanes::<LANES, RGB>(uvd);
+    for (i, texel) in texels.iter().enumerate() {
+        for c in 0..3 {
+            g.points.tint[c][i] *= texel[c];
+        }
     }
 }
 
