@@ -139,7 +139,12 @@ trait Wide:
     /// `max` as SSE's `maxps` (the second operand where either is NaN).
     fn max(self, o: Self) -> Self;
     /// [`crate::power::powf`] (libm's `powf`, without the calls that give `+0`) lane by lane.
-    fn powf(self, e: f32) -> Self;
+    #[inline(always)]
+    fn powf(self, e: f32) -> Self {
+        let mut lanes = [0.0; LANES];
+        self.store(&mut lanes);
+        Self::load(&lanes.map(|x| crate::power::powf(x, e)))
+    }
     fn gt(self, o: Self) -> Self::Mask;
     fn ge(self, o: Self) -> Self::Mask;
     /// Not equal, true where either is NaN.
@@ -188,12 +193,6 @@ mod sse {
         #[inline(always)]
         fn max(self, o: Self) -> Self {
             Self(self.0.max(o.0), self.1.max(o.1))
-        }
-        #[inline(always)]
-        fn powf(self, e: f32) -> Self {
-            let mut lanes = [0.0; 8];
-            self.store(&mut lanes);
-            Self::load(&lanes.map(|x| crate::power::powf(x, e)))
         }
         #[inline(always)]
         fn gt(self, o: Self) -> M8 {
@@ -344,12 +343,6 @@ mod avx {
         #[inline(always)]
         fn max(self, o: Self) -> Self {
             Self(unsafe { _mm256_max_ps(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn powf(self, e: f32) -> Self {
-            let mut lanes = [0.0; 8];
-            self.store(&mut lanes);
-            Self::load(&lanes.map(|x| crate::power::powf(x, e)))
         }
         #[inline(always)]
         fn gt(self, o: Self) -> M8 {

@@ -30,10 +30,16 @@ const ZERO_BOUND: f32 = -112.0;
 #[inline]
 #[must_use]
 pub(crate) fn powf(x: f32, e: f32) -> f32 {
-    if e * (x - 1.0) < ZERO_BOUND && e > 0.0 {
+    if certainly_zero(x, e) {
         return 0.0;
     }
     x.powf(e)
+}
+
+/// Whether `x^e` is certainly `+0` for [`powf`]: `e > 0` and `e (x - 1) < -112`.
+#[inline]
+fn certainly_zero(x: f32, e: f32) -> bool {
+    e * (x - 1.0) < ZERO_BOUND && e > 0.0
 }
 
 /// `x^e` for `x >= 0`: repeated squaring for integer `e` in `0..=1024`, [`powf`] otherwise.
@@ -111,7 +117,7 @@ mod tests {
                     got.to_bits() == libm.to_bits() || (got.is_nan() && libm.is_nan()),
                     "powf({x}, {e}) = {got}, libm {libm}"
                 );
-                skipped += usize::from(e * (x - 1.0) < super::ZERO_BOUND && e > 0.0);
+                skipped += usize::from(super::certainly_zero(x, e));
             }
         }
         // The shortcut is taken (and agrees with libm's +0) on much of the grid.

@@ -155,11 +155,12 @@ pub(crate) const RGB: Channels = 0b0111;
 /// Green and blue (glTF's roughness and metallic).
 pub(crate) const GB: Channels = 0b0110;
 
-/// [`decode`] of the channels `C` only, the others 0: a table lookup saved per channel left
-/// out (the lookups are most of a texture read).
+/// A stored texel as linear RGBA in the channels `C` (the others 0): RGB through `lut`
+/// ([`byte_to_linear`]), alpha `b / 255`. A channel left out saves its table lookup (the
+/// lookups are most of a texture read).
 #[allow(clippy::inline_always)]
 #[inline(always)]
-fn decode_channels<const C: Channels>(t: [u8; 4], lut: &[f32; 256]) -> Vec4 {
+fn decode<const C: Channels>(t: [u8; 4], lut: &[f32; 256]) -> Vec4 {
     let channel = |c: usize, lut: &[f32; 256]| {
         if C & (1 << c) != 0 {
             lut[usize::from(t[c])]
@@ -172,17 +173,6 @@ fn decode_channels<const C: Channels>(t: [u8; 4], lut: &[f32; 256]) -> Vec4 {
         channel(1, lut),
         channel(2, lut),
         channel(3, &UNORM_TO_LINEAR),
-    )
-}
-
-/// A stored texel as linear RGBA: RGB through `lut` ([`byte_to_linear`]), alpha `b / 255`.
-#[inline]
-fn decode(t: [u8; 4], lut: &[f32; 256]) -> Vec4 {
-    Vec4::new(
-        lut[t[0] as usize],
-        lut[t[1] as usize],
-        lut[t[2] as usize],
-        UNORM_TO_LINEAR[t[3] as usize],
     )
 }
 
@@ -424,7 +414,6 @@ impl Texture {
         };
         let lut = byte_to_linear(data);
         let srgb8 = &*SRGB8_ENCODER;
-        let unorm = &UNORM_TO_LINEAR;
         let encode = |l: f32| if data { unorm8(l) } else { srgb8.code(l) };
         let mut levels = vec![base];
         loop {
@@ -438,14 +427,6 @@ impl Texture {
                 let first = (d * 2).min(src - 1);
                 let last = if d + 1 == dst { src - 1 } else { d * 2 + 1 };
                 (first as usize, last.min(src - 1) as usize)
-            };
-            let decode = |t: &[u8; 4]| {
-                Vec4::new(
-                    lut[usize::from(t[0])],
-                    lut[usize::from(t[1])],
-                    lut[usize::from(t[2])],
-                    unorm[usize::from(t[3])],
-                )
             };
             let sw = src.width as usize;
             // Rows in parallel (a scene's textures are decoded in parallel too, but a few big
@@ -463,7 +444,7 @@ impl Texture {
                         let mut count = 0.0;
                         for row in src.texels[y0 * sw..(y1 + 1) * sw].chunks_exact(sw) {
                             for t in &row[x0..=x1] {
-                                sum += decode(t);
+                                sum += decode::<RGBA>(*t, lut);
                                 count += 1.0;
                             }
                         }
@@ -522,7 +503,7 @@ impl Texture {
         let l = &self.levels[level.min(self.levels.len() - 1)];
         let i = self.wrap_s.apply(x, l.width);
         let j = self.wrap_t.apply(y, l.height);
-        decode(l.texels[(j * l.width + i) as usize], self.lut())
+        decode::<RGBA>(l.texels[(j * l.width + i) as usize], self.lut())
     }
 
     /// Bilinear sample of one level: with `x = u w - 1/2`, `y = v h - 1/2`,
@@ -565,7 +546,7 @@ impl Texture {
     fn filter<const C: Channels>(&self, t: &Taps) -> Vec4 {
         let texels = &self.levels[t.level].texels;
         let lut = self.lut();
-        let at = |row: usize, col: usize| decode_channels::<C>(texels[row + col], lut);
+        let at = |row: usize, col: usize| decode::<C>(texels[row + col], lut);
         let [r0, r1] = t.rows;
         let [c0, c1] = t.cols;
         let top = at(r0, c0).lerp(at(r0, c1), t.fx);
@@ -1138,6 +1119,19 @@ mod tests {
         top.lerp(bottom, fy)
     }
 
+    /// The trilinear sample as its definition says it: bilinear in levels `floor(lambda)` and
+    /// the next, blended by the fraction of `lambda`.
+    fn trilinear_by_definition(t: &Texture, (uv, dx, dy): UvAt) -> Vec4 {
+        let lambda = t.lod(dx, dy);
+        let (k, f) = (lambda.floor() as usize, lambda - lambda.floor());
+        let s = t.sample_level(uv, k);
+        if f > 0.0 && k + 1 < t.levels() {
+            s.lerp(t.sample_level(uv, k + 1), f)
+        } else {
+            s
+        }
+    }
+
     #[test]
     fn the_inline_floor_is_floor_to_the_bit() {
         let mut values = vec![
@@ -1243,12 +1237,7 @@ mod tests {
             };
             // Trilinear as its definition says it, one texture at a time.
             let alone = |t: &Texture| {
-                let lambda = t.lod(dx, dy);
-                let (k, f) = (lambda.floor() as usize, lambda - lambda.floor());
-                let mut s = t.sample_level(uv, k);
-                if f > 0.0 && k + 1 < t.levels() {
-                    s = s.lerp(t.sample_level(uv, k + 1), f);
-                }
+                let s = trilinear_by_definition(t, (uv, dx, dy));
                 assert_eq!(s, t.sample(uv, dx, dy));
                 s.to_array().map(f32::to_bits)
             };
@@ -1308,15 +1297,7 @@ mod tests {
         let (same, other) = (same.unwrap(), ramp());
         let bits = |v: Vec4| v.to_array().map(f32::to_bits);
         // Trilinear as its definition says it, one point at a time.
-        let alone = |t: &Texture, (uv, dx, dy): UvAt| {
-            let lambda = t.lod(dx, dy);
-            let (k, f) = (lambda.floor() as usize, lambda - lambda.floor());
-            let mut s = t.sample_level(uv, k);
-            if f > 0.0 && k + 1 < t.levels() {
-                s = s.lerp(t.sample_level(uv, k + 1), f);
-            }
-            bits(s)
-        };
+        let alone = |t: &Texture, point: UvAt| bits(trilinear_by_definition(t, point));
         for k in 0..2000 {
             let s = 0.01 * 1.13f32.powi(k % 50);
             let points: [UvAt; 4] = std::array::from_fn(|lane| {

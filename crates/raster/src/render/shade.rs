@@ -210,22 +210,6 @@ impl ShadeCache {
         texels
     }
 
-    /// The maps' part of a sample of a mapped material, from its emissive and
-    /// metallic-roughness texels ([`ShadeCache::texels`]): the emission `E T_e(uv)`, and in
-    /// Phong mode the material of the metallic-roughness map for base colour tint `tint`.
-    // Once per mapped sample; as a call its result came back through memory, read wider than
-    // written (a stalled store forward).
-    #[allow(clippy::inline_always)]
-    #[inline(always)]
-    fn maps(
-        &self,
-        f: &Frame<'_, '_>,
-        texels: [Option<Vec4>; 3],
-        tint: Vec3,
-    ) -> (Vec3, Option<Material>) {
-        maps_of(f, self.tex_key, texels, tint)
-    }
-
     /// Makes this entry hold primitive `id`.
     #[inline]
     fn ensure(&mut self, f: &Frame<'_, '_>, id: u32) {
@@ -269,7 +253,7 @@ impl ShadeCache {
                 let texels = self.texels(f, self.uv_at(a));
                 let c = self.flat * rgb(texels[0]);
                 if self.mapped {
-                    c + self.maps(f, texels, Vec3::ONE).0
+                    c + maps(f, self.tex_key, texels, Vec3::ONE).0
                 } else {
                     c
                 }
@@ -284,7 +268,7 @@ impl ShadeCache {
                 let texels = self.texels(f, self.uv_at(a));
                 let c = c * rgb(texels[0]) + Vec3::from(s);
                 if self.mapped {
-                    c + self.maps(f, texels, Vec3::ONE).0
+                    c + maps(f, self.tex_key, texels, Vec3::ONE).0
                 } else {
                     c
                 }
@@ -298,7 +282,7 @@ impl ShadeCache {
                 };
                 let (p, n, c) = self.point_with(rgb(texels[0]), b1, b2);
                 let (e, mapped) = if self.mapped {
-                    self.maps(f, texels, c)
+                    maps(f, self.tex_key, texels, c)
                 } else {
                     (Vec3::ZERO, None)
                 };
@@ -803,10 +787,14 @@ pub(super) fn shade_tile(
     shaded
 }
 
-/// [`ShadeCache::maps`] for material `tex_key = (mesh, material)`.
+/// The maps' part of a sample of mapped material `tex_key = (mesh, material)`, from its
+/// emissive and metallic-roughness texels ([`ShadeCache::texels`]): the emission `E T_e(uv)`,
+/// and in Phong mode the material of the metallic-roughness map for base colour tint `tint`.
+// Once per mapped sample; as a call its result came back through memory, read wider than
+// written (a stalled store forward).
 #[allow(clippy::inline_always)]
 #[inline(always)]
-fn maps_of(
+fn maps(
     f: &Frame<'_, '_>,
     tex_key: (u32, u32),
     [_, emissive, metal_rough]: [Option<Vec4>; 3],
@@ -926,7 +914,7 @@ fn shade_mapped_batch(
         let (p, n, c) = &batch.lanes[i];
         // The tint times the texture's colour, as `point_with` gives it.
         let c = *c * rgb(texels[0]);
-        let (e, mapped) = maps_of(f, batch.tex_key[g], *texels, c);
+        let (e, mapped) = maps(f, batch.tex_key[g], *texels, c);
         let m = mapped.unwrap_or_else(|| tinted(&batch.material[g], c));
         batch.points.set(i, (*p).into(), (*n).into(), Vec3::ONE);
         batch.materials.set(i, &m);
@@ -1101,11 +1089,13 @@ fn open_group(
     0
 }
 
-/// The lanes of the group of four samples `gid` into `out` when its visible samples show
-/// triangles of one material, mapped (emissive or metallic-roughness maps) or not as `mapped`
-/// asks (empty lanes repeat a visible one). Returns a cache way holding one of the group's
-/// triangles, and so their material; `None` (with `out` partly written) for a group with a
-/// forward-shaded sample, no visible sample, several materials or the other kind of material.
+/// The lanes of the group of four samples `gid`, their `(p, N, tint)` (the tint not yet
+/// times the texture) into `points` and their texture coordinates into `uvd`, when its
+/// visible samples show triangles of one material, mapped (emissive or metallic-roughness
+/// maps) or not as `mapped` asks (empty lanes repeat a visible one). Returns a cache way
+/// holding one of the group's triangles, and so their material; `None` (with the lanes partly
+/// written) for a group with a forward-shaded sample, no visible sample, several materials or
+/// the other kind of material.
 // Inlined into both callers: the unmapped one is on the hot path of textured frames. Written
 // into the caller's lanes: returned, they were copied through `memcpy`.
 #[allow(clippy::inline_always)]
@@ -1160,22 +1150,6 @@ fn group_lanes(
     Some(way(gid[first]))
 }
 
-/// The lanes of a group ([`group_lanes`]).
-struct GroupLanes {
-    /// Each lane's `(p, N, tint)`, the tint not yet times the texture.
-    points: [(Vec3A, Vec3A, Vec3); GROUP],
-    /// Each lane's texture coordinates and their derivatives.
-    uvd: [UvAt; GROUP],
-}
-
-impl GroupLanes {
-    /// Lanes to be written by [`group_lanes`] (all zero: cleared, not copied from a constant).
-    const UNSET: Self = Self {
-        points: [(Vec3A::ZERO, Vec3A::ZERO, Vec3::ZERO); GROUP],
-        uvd: [(glam::Vec2::ZERO, glam::Vec2::ZERO, glam::Vec2::ZERO); GROUP],
-    };
-}
-
 /// Gathers the group of four samples at `g0` whose visible samples show several triangles (or
 /// a textured one) of one material without maps ([`group_lanes`]) into a batch. Returns
 /// `false`, gathering nothing, for any other group: a material with maps goes to
@@ -1191,9 +1165,10 @@ fn gather_lanes(
     za: &[Vec4; GROUP],
     g0: usize,
 ) -> bool {
-    let mut group = GroupLanes::UNSET;
-    let GroupLanes { points: lanes, uvd } = &mut group;
-    let Some(entry) = group_lanes(f, caches, gid, za, false, lanes, uvd) else {
+    // All zero (cleared, not copied from a constant); `group_lanes` writes every lane.
+    let mut lanes = [(Vec3A::ZERO, Vec3A::ZERO, Vec3::ZERO); GROUP];
+    let mut uvd = [UvAt::default(); GROUP];
+    let Some(entry) = group_lanes(f, caches, gid, za, false, &mut lanes, &mut uvd) else {
         return false;
     };
     let cache = &caches[entry];
@@ -1206,11 +1181,10 @@ fn gather_lanes(
         if gathered_uvd.len() < *nb {
             gathered_uvd.resize(*nb, [UvAt::default(); LANES]);
         }
-        gathered_uvd[*nb - 1][lane..lane + GROUP].copy_from_slice(uvd);
+        gathered_uvd[*nb - 1][lane..lane + GROUP].copy_from_slice(&uvd);
     }
     let pts = &mut batch.points;
     let xyz = |m: Mat4| [m.x_axis, m.y_axis, m.z_axis];
-    let lanes = &*lanes;
     let p = xyz(transpose4(map4([0, 1, 2, 3], |i| lanes[i].0.extend(0.0))));
     let n = xyz(transpose4(map4([0, 1, 2, 3], |i| lanes[i].1.extend(0.0))));
     // Untinted lanes have t = 1 (what `point_with` returns): no transpose for them.
