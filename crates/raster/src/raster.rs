@@ -204,7 +204,7 @@ const SMALL: i64 = 16 * SUB;
 /// samples as the scanline path. A horizontal edge bounds rows only, which the row range
 /// `[first_at(a.y), first_at(c.y))` already does (`F = 0`). Inside a convex triangle the
 /// third edge never excludes a sample of the span, so the three tests together are the span.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 struct EdgeFn {
     f0: i32,
     fx: i32,
@@ -237,6 +237,35 @@ impl EdgeFn {
     }
 }
 
+/// Side of the sample boxes whose coverage is one bit mask ([`coverage_mask`]).
+const QUAD: i32 = 4;
+
+/// The samples of a `width x height` box (both at most [`QUAD`]) inside all three edge
+/// functions, as bits `QUAD r + c` (row `r`, column `c` from the box's first sample): a
+/// sample is in where `F0 | F1 | F2 >= 0`, that is where no `F` is negative.
+#[inline]
+fn coverage_mask(edges: &[EdgeFn; 3], width: i32, height: i32) -> u32 {
+    let columns = (1u32 << width) - 1;
+    // Four columns of each edge function at a time, in lanes that the compiler keeps in one
+    // vector register; a lane's sign bit says the sample is outside that edge.
+    let lanes = |e: &EdgeFn| [e.f0, e.f0 + e.fx, e.f0 + 2 * e.fx, e.f0 + 3 * e.fx];
+    let mut f = crate::map3(*edges, |e| lanes(&e));
+    let mut mask = 0;
+    for r in 0..height {
+        let mut out = 0;
+        for (c, ((f0, f1), f2)) in f[0].iter().zip(&f[1]).zip(&f[2]).enumerate() {
+            out |= (((f0 | f1 | f2) as u32) >> 31) << c;
+        }
+        mask |= (!out & columns) << (QUAD * r);
+        for (lane, e) in f.iter_mut().zip(edges) {
+            for v in lane {
+                *v += e.fy;
+            }
+        }
+    }
+    mask
+}
+
 /// Scan-converts one triangle into the tile: the lecture's scanline algorithm with the
 /// attributes as plane equations, `A(x, y) = A_a + dA/dx (x - x_a) + dA/dy (y - y_a)`,
 /// evaluated at the first sample of each span (and every [`BLOCK`] columns) and then stepped
@@ -263,7 +292,22 @@ pub(crate) fn raster_triangle_with(
     v: &[SetupVert; 3],
     id: u32,
     count: bool,
-    mut write: impl FnMut(usize, Vec4) -> Option<Vec4>,
+    write: impl FnMut(usize, Vec4) -> Option<Vec4>,
+) -> usize {
+    raster_triangle_lazy(s, tile, v, id, count, move || write)
+}
+
+/// As [`raster_triangle_with`], with the `write` of the samples made by `writer()` only once
+/// the triangle may cover one of them: a triangle of a fine mesh that falls between the
+/// sample centres (about one in six at 1080p) then loads nothing for forward shading.
+#[inline]
+pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
+    s: &mut TileScratch,
+    tile: &Tile,
+    v: &[SetupVert; 3],
+    id: u32,
+    count: bool,
+    writer: impl FnOnce() -> W,
 ) -> usize {
     let [mut a, mut b, mut c] = *v;
     if b.y < a.y {
@@ -286,6 +330,41 @@ pub(crate) fn raster_triangle_with(
     if orient == 0 {
         return 0;
     }
+    let mid_right = orient > 0;
+    let w = tile.width();
+    let minx = a.x.min(b.x).min(c.x);
+    let maxx = a.x.max(b.x).max(c.x);
+    let small =
+        i64::from(maxx) - i64::from(minx) <= SMALL && i64::from(c.y) - i64::from(a.y) <= SMALL;
+    // The small path's samples, `[k0, k1)` of rows `[j0, j1)`, inside the edge functions
+    // `F >= 0`, oriented so that left edges include their samples and right edges exclude
+    // them (see `EdgeFn`); horizontal edges are left to the rows.
+    let (mut k0, mut k1, mut edges, mut quad) = (0, 0, [EdgeFn::default(); 3], None);
+    if small {
+        k0 = first_at(minx).max(tile.x0);
+        k1 = (last_at(maxx) + 1).min(tile.x1);
+        if k0 >= k1 {
+            return 0;
+        }
+        let x0 = SUB * i64::from(k0) + SUB / 2;
+        let y0 = SUB * i64::from(j0) + SUB / 2;
+        edges = [
+            EdgeFn::new(a, c, mid_right, x0, y0),
+            EdgeFn::new(a, b, !mid_right, x0, y0),
+            EdgeFn::new(b, c, !mid_right, x0, y0),
+        ];
+        if k1 - k0 <= QUAD && j1 - j0 <= QUAD {
+            // Most triangles of a fine mesh: their samples as one mask, before the plane
+            // equations, which a triangle between the sample centres does not need.
+            let mask = coverage_mask(&edges, k1 - k0, j1 - j0);
+            if mask == 0 {
+                return 0;
+            }
+            quad = Some(mask);
+        }
+    }
+
+    let mut write = writer();
     // Gradients in sample units: dA/dx = (dA1 e2y - dA2 e1y) / area, dA/dy = (dA2 e1x - dA1 e2x) / area.
     let e1x = (b.x - a.x) as f32 * INV_SUB;
     let e1y = (b.y - a.y) as f32 * INV_SUB;
@@ -301,25 +380,31 @@ pub(crate) fn raster_triangle_with(
     let origin = a.a + dadx * ((kref as f32 + 0.5) - a.x as f32 * INV_SUB);
     let ay = a.y as f32 * INV_SUB;
 
-    let mid_right = orient > 0;
-    let w = tile.width();
-    let minx = a.x.min(b.x).min(c.x);
-    let maxx = a.x.max(b.x).max(c.x);
-    if i64::from(maxx) - i64::from(minx) <= SMALL && i64::from(c.y) - i64::from(a.y) <= SMALL {
-        let k0 = first_at(minx).max(tile.x0);
-        let k1 = (last_at(maxx) + 1).min(tile.x1);
-        if k0 >= k1 {
-            return 0;
+    if let Some(mut mask) = quad {
+        // Only the covered samples, in row order (a branch per candidate sample was
+        // mispredicted often).
+        let covered = mask.count_ones() as usize;
+        while mask != 0 {
+            let bit = mask.trailing_zeros() as i32;
+            mask &= mask - 1;
+            let (j, k) = (j0 + bit / QUAD, k0 + bit % QUAD);
+            let i = (j - tile.y0) as usize * w + (k - tile.x0) as usize;
+            if count {
+                s.ids[i] += 1;
+                continue;
+            }
+            let row_origin = origin + dady * ((j as f32 + 0.5) - ay);
+            let val = row_origin + dadx * (k - kref) as f32;
+            if val.x < s.zpq[i].x
+                && let Some(val) = write(i, val)
+            {
+                s.zpq[i] = val;
+                s.ids[i] = id;
+            }
         }
-        // Edge functions `F >= 0` inside, oriented so that left edges include their samples
-        // and right edges exclude them (see `EdgeFn`); horizontal edges are left to the rows.
-        let x0 = SUB * i64::from(k0) + SUB / 2;
-        let y0 = SUB * i64::from(j0) + SUB / 2;
-        let edges = [
-            EdgeFn::new(a, c, mid_right, x0, y0),
-            EdgeFn::new(a, b, !mid_right, x0, y0),
-            EdgeFn::new(b, c, !mid_right, x0, y0),
-        ];
+        return covered;
+    }
+    if small {
         let mut covered = 0;
         for j in j0..j1 {
             let r = j - j0;

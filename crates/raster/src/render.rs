@@ -17,7 +17,7 @@ use self::shade::{CACHE_WAYS, Pending, ShadeCache, resolve_tile, shade_tile};
 use crate::clip::{ClipVert, ScreenVert, Viewport};
 use crate::raster::{
     FORWARD, GBUFFER, PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon,
-    raster_triangle, raster_triangle_with,
+    raster_triangle, raster_triangle_lazy,
 };
 use crate::stream;
 use crate::{
@@ -1496,11 +1496,15 @@ fn raster_tile(
                         let (v, id) = &ch.clipped[(e & !CLIPPED_BIT) as usize];
                         if phong && small(v) {
                             let t = (id - info.prim_base) as usize;
-                            let fp =
-                                shade::ForwardPhong::new(f, ch.mesh, triangles[t], source_face[t]);
-                            raster_triangle_with(s, tile, v, fp.id, false, |i, a| {
-                                fp.write(&mut gbuf, i, a);
-                                Some(a)
+                            let (tri, face) = (triangles[t], source_face[t]);
+                            let g = &mut gbuf;
+                            let id = shade::ForwardPhong::id(f, ch.mesh, face);
+                            raster_triangle_lazy(s, tile, v, id, false, move || {
+                                let fp = shade::ForwardPhong::new(f, ch.mesh, tri);
+                                move |i, a| {
+                                    fp.write(g, i, a);
+                                    Some(a)
+                                }
                             });
                         } else if masked {
                             raster_masked(s, f, tile, v, *id, count, ch.mesh);
@@ -1549,17 +1553,25 @@ fn raster_tile(
                         ]
                     };
                     if phong && small(&v) {
-                        let t = (e - info.prim_base) as usize;
-                        let fp = shade::ForwardPhong::new(f, ch.mesh, tri, source_face[t]);
-                        raster_triangle_with(s, tile, &v, fp.id, false, |i, a| {
-                            fp.write(&mut gbuf, i, a);
-                            Some(a)
+                        let face = source_face[(e - info.prim_base) as usize];
+                        let g = &mut gbuf;
+                        let id = shade::ForwardPhong::id(f, ch.mesh, face);
+                        raster_triangle_lazy(s, tile, &v, id, false, move || {
+                            let fp = shade::ForwardPhong::new(f, ch.mesh, tri);
+                            move |i, a| {
+                                fp.write(g, i, a);
+                                Some(a)
+                            }
                         });
                     } else if forward {
-                        let c = shade::corner_colors(f, info, (e - info.prim_base) as usize, tri);
-                        raster_triangle_with(s, tile, &v, FORWARD, false, |_, a| {
-                            shaded += 1;
-                            Some(shade::gouraud_sample(&c, a))
+                        let t = (e - info.prim_base) as usize;
+                        let done = &mut shaded;
+                        raster_triangle_lazy(s, tile, &v, FORWARD, false, move || {
+                            let c = shade::corner_colors(f, info, t, tri);
+                            move |_, a| {
+                                *done += 1;
+                                Some(shade::gouraud_sample(&c, a))
+                            }
                         });
                     } else if masked {
                         raster_masked(s, f, tile, &v, e, count, ch.mesh);

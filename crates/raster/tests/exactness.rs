@@ -85,42 +85,75 @@ proptest! {
         x0 in 3.0f64..10.0, y0 in 3.0f64..10.0,
         nx in 1usize..7, ny in 1usize..6,
         cell in 4.0f64..11.0,
-        // Below a quarter cell: a corner's height over the opposite side of its triangle is at
-        // least 1/sqrt(2) cells and moves by at most 2 sqrt(2) j, so no triangle flips and the
-        // mesh stays a partition of the rectangle. At 0.3 a cell could fold over its
-        // neighbour, and a sample there is rightly covered twice (proptest found one).
         jitter in prop::collection::vec((-0.24f64..0.24, -0.24f64..0.24), 64),
         diag in prop::collection::vec(any::<bool>(), 64),
         s in 1u32..4,
     ) {
-        let mut points = Vec::new();
-        for j in 0..=ny {
-            for i in 0..=nx {
-                let inner = i > 0 && j > 0 && i < nx && j < ny;
-                let (dx, dy) = if inner { jitter[(j * 7 + i) % 64] } else { (0.0, 0.0) };
-                points.push((x0 + (i as f64 + dx) * cell, y0 + (j as f64 + dy) * cell));
-            }
-        }
-        let v = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
-        let mut tris = Vec::new();
-        for j in 0..ny {
-            for i in 0..nx {
-                let (a, b, c, d) = (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1));
-                if diag[(j * nx + i) % 64] {
-                    tris.extend([[a, b, c], [a, c, d]]);
-                } else {
-                    tris.extend([[a, b, d], [b, c, d]]);
-                }
-            }
-        }
-        let x1 = x0 + nx as f64 * cell;
-        let y1 = y0 + ny as f64 * cell;
-        let boundary = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)];
-        let geo = screen_mesh(&points, tris);
-        let mut r = Renderer::new();
-        let counts = r.sample_coverage(&flat_camera(), &[geo.mesh()], &settings(s)).unwrap();
-        assert_covers_once(counts, s, &boundary, 0.01);
+        grid_covers_once((x0, y0), (nx, ny), cell, &jitter, &diag, s);
     }
+
+    /// Grids of triangles a few samples across, as a fine mesh has: most take the
+    /// one-mask path of boxes up to 4 x 4 samples, the others the edge-function loops.
+    #[test]
+    fn fine_grids_are_watertight(
+        x0 in 3.0f64..10.0, y0 in 3.0f64..10.0,
+        nx in 1usize..24, ny in 1usize..16,
+        cell in 0.6f64..3.5,
+        jitter in prop::collection::vec((-0.24f64..0.24, -0.24f64..0.24), 64),
+        diag in prop::collection::vec(any::<bool>(), 64),
+    ) {
+        grid_covers_once((x0, y0), (nx, ny), cell, &jitter, &diag, 1);
+    }
+}
+
+/// A grid of `nx x ny` cells of `cell` pixels from `(x0, y0)`, inner corners moved by
+/// `jitter` (in cells) and each cell split along the diagonal `diag` picks, rendered with
+/// `s x s` samples a pixel: every sample inside is covered exactly once.
+fn grid_covers_once(
+    (x0, y0): (f64, f64),
+    (nx, ny): (usize, usize),
+    cell: f64,
+    jitter: &[(f64, f64)],
+    diag: &[bool],
+    s: u32,
+) {
+    // Jitter below a quarter cell: a corner's height over the opposite side of its triangle
+    // is at least 1/sqrt(2) cells and moves by at most 2 sqrt(2) j, so no triangle flips and
+    // the mesh stays a partition of the rectangle. At 0.3 a cell could fold over its
+    // neighbour, and a sample there is rightly covered twice (proptest found one).
+    let mut points = Vec::new();
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let inner = i > 0 && j > 0 && i < nx && j < ny;
+            let (dx, dy) = if inner {
+                jitter[(j * 7 + i) % 64]
+            } else {
+                (0.0, 0.0)
+            };
+            points.push((x0 + (i as f64 + dx) * cell, y0 + (j as f64 + dy) * cell));
+        }
+    }
+    let v = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
+    let mut tris = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            let (a, b, c, d) = (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1));
+            if diag[(j * nx + i) % 64] {
+                tris.extend([[a, b, c], [a, c, d]]);
+            } else {
+                tris.extend([[a, b, d], [b, c, d]]);
+            }
+        }
+    }
+    let x1 = x0 + nx as f64 * cell;
+    let y1 = y0 + ny as f64 * cell;
+    let boundary = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)];
+    let geo = screen_mesh(&points, tris);
+    let mut r = Renderer::new();
+    let counts = r
+        .sample_coverage(&flat_camera(), &[geo.mesh()], &settings(s))
+        .unwrap();
+    assert_covers_once(counts, s, &boundary, 0.01);
 }
 
 /// A quad far larger than the image (past the integer guard band too, so it is clipped):

@@ -371,8 +371,6 @@ pub(super) struct ForwardPhong {
     p: [Vec4; 3],
     n: [Vec4; 3],
     c: Option<[Vec4; 3]>,
-    /// The samples' id: [`GBUFFER`] plus the material's slot.
-    pub id: u32,
 }
 
 /// [`edges`] of three points as vectors with `w` = 0 (the same operations on `x`, `y`, `z`,
@@ -383,22 +381,29 @@ fn edges4(v: [Vec3; 3]) -> [Vec4; 3] {
 }
 
 impl ForwardPhong {
-    /// A triangle of mesh `m` with corners `tri`, of source polygon `face`.
+    /// A triangle of mesh `m` with corners `tri`.
     // Once per small triangle in pass 1; as a call its corners went through memory.
     #[allow(clippy::inline_always)]
     #[inline(always)]
-    pub(super) fn new(f: &Frame<'_, '_>, m: usize, tri: [u32; 3], face: u32) -> Self {
-        let (mesh, info) = (&f.meshes[m], f.info[m]);
-        let index = match info.uniform {
-            Some(index) => index,
-            None => mesh.face_materials[face as usize],
-        };
+    pub(super) fn new(f: &Frame<'_, '_>, m: usize, tri: [u32; 3]) -> Self {
+        let mesh = &f.meshes[m];
         Self {
             p: edges4(map3(tri, |v| mesh.positions[v as usize])),
             n: edges4(map3(tri, |v| mesh.normals[v as usize])),
             c: mesh.colors.map(|c| edges4(map3(tri, |v| c[v as usize]))),
-            id: GBUFFER + info.slot_base + index,
         }
+    }
+
+    /// The sample id of source polygon `face` of mesh `m`: [`GBUFFER`] plus its material's
+    /// slot.
+    #[inline]
+    pub(super) fn id(f: &Frame<'_, '_>, m: usize, face: u32) -> u32 {
+        let info = f.info[m];
+        let index = match info.uniform {
+            Some(index) => index,
+            None => f.meshes[m].face_materials[face as usize],
+        };
+        GBUFFER + info.slot_base + index
     }
 
     /// Writes the point at sample `i`, `a = (z, b1/w, b2/w, 1/w)`, into `g`.
