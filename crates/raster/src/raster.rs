@@ -10,6 +10,7 @@
 //! on a right or a bottom edge out.
 
 use glam::{Vec3, Vec4};
+use wide::i32x4;
 
 use crate::clip::{INV_SUB, SUB};
 
@@ -246,22 +247,23 @@ const QUAD: i32 = 4;
 #[inline]
 fn coverage_mask(edges: &[EdgeFn; 3], width: i32, height: i32) -> u32 {
     let columns = (1u32 << width) - 1;
-    // Four columns of each edge function at a time, in lanes that the compiler keeps in one
-    // vector register; a lane's sign bit says the sample is outside that edge.
-    let lanes = |e: &EdgeFn| [e.f0, e.f0 + e.fx, e.f0 + 2 * e.fx, e.f0 + 3 * e.fx];
-    let mut f = crate::map3(*edges, |e| lanes(&e));
+    // Four columns of each edge function in the lanes of one register; a lane's sign bit
+    // says its sample is outside the edge.
+    let lanes = |e: &EdgeFn| i32x4::new([e.f0, e.f0 + e.fx, e.f0 + 2 * e.fx, e.f0 + 3 * e.fx]);
+    let [e0, e1, e2] = edges;
+    let (mut f0, mut f1, mut f2) = (lanes(e0), lanes(e1), lanes(e2));
+    let (fy0, fy1, fy2) = (
+        i32x4::splat(e0.fy),
+        i32x4::splat(e1.fy),
+        i32x4::splat(e2.fy),
+    );
     let mut mask = 0;
     for r in 0..height {
-        let mut out = 0;
-        for (c, ((f0, f1), f2)) in f[0].iter().zip(&f[1]).zip(&f[2]).enumerate() {
-            out |= (((f0 | f1 | f2) as u32) >> 31) << c;
-        }
-        mask |= (!out & columns) << (QUAD * r);
-        for (lane, e) in f.iter_mut().zip(edges) {
-            for v in lane {
-                *v += e.fy;
-            }
-        }
+        let outside = (f0 | f1 | f2).move_mask() as u32;
+        mask |= (!outside & columns) << (QUAD * r);
+        f0 += fy0;
+        f1 += fy1;
+        f2 += fy2;
     }
     mask
 }
@@ -460,18 +462,23 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
             continue;
         }
         let row_origin = origin + dady * ((j as f32 + 0.5) - ay);
-        let mut val = row_origin + dadx * (k0 - kref) as f32;
-        for (k, (z, slot)) in (k0..).zip(s.zpq[lo..hi].iter_mut().zip(&mut s.ids[lo..hi])) {
-            if k & (BLOCK - 1) == 0 {
-                val = row_origin + dadx * (k - kref) as f32;
+        // Block by block: the plane equation at each block's first sample, then one add a
+        // sample.
+        let mut k = k0;
+        while k < k1 {
+            let end = ((k | (BLOCK - 1)) + 1).min(k1);
+            let mut val = row_origin + dadx * (k - kref) as f32;
+            let (b0, b1) = (row + (k - tile.x0) as usize, row + (end - tile.x0) as usize);
+            for (i, (z, slot)) in (b0..).zip(s.zpq[b0..b1].iter_mut().zip(&mut s.ids[b0..b1])) {
+                if val.x < z.x
+                    && let Some(v) = write(i, val)
+                {
+                    *z = v;
+                    *slot = id;
+                }
+                val += dadx;
             }
-            if val.x < z.x
-                && let Some(v) = write(lo + (k - k0) as usize, val)
-            {
-                *z = v;
-                *slot = id;
-            }
-            val += dadx;
+            k = end;
         }
     }
     covered
@@ -637,6 +644,38 @@ mod tests {
         // Negative coordinates.
         let e = Edge::new(-1000, -1000, -1000, 1000);
         assert_eq!(e.col(0), first_at(-1000));
+    }
+
+    #[test]
+    fn coverage_mask_is_the_edge_functions_sample_by_sample() {
+        // Edge functions of the magnitudes a triangle of at most 16 x 16 samples has.
+        let mut seed = 0x2545_f491_u32;
+        let mut next = |range: i32| {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as i32 % (2 * range + 1) - range
+        };
+        let mut covered = 0;
+        for _ in 0..2000 {
+            let edges = [(); 3].map(|()| EdgeFn {
+                f0: next(1 << 22),
+                fx: next(1 << 20),
+                fy: next(1 << 20),
+            });
+            let (width, height) = (1 + next(3).abs(), 1 + next(3).abs());
+            let mask = coverage_mask(&edges, width, height);
+            for r in 0..QUAD {
+                for c in 0..QUAD {
+                    let f = edges.map(|e| e.f0 + c * e.fx + r * e.fy);
+                    let inside = c < width && r < height && f.iter().all(|&f| f >= 0);
+                    assert_eq!(mask >> (QUAD * r + c) & 1 == 1, inside, "{edges:?} {c} {r}");
+                    covered += usize::from(inside);
+                }
+            }
+        }
+        assert!(
+            covered > 1000,
+            "{covered} samples in: too few to test the mask"
+        );
     }
 
     #[test]
