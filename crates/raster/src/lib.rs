@@ -14,8 +14,10 @@
 //!    the screen tiles its bounding box touches, in submission order.
 //! 3. **Visibility** (rayon over bands of tiles, each tile's buffers in cache): within a tile,
 //!    the scanline algorithm: for each sample row the exact integer span `[Q, R)` from the
-//!    edges, then one vector add per sample for depth and the interpolation weights.
-//!    Each sample keeps the nearest triangle and its perspective barycentrics (deferred).
+//!    edges, then one vector add per sample for depth and the interpolation weights (small
+//!    triangles: three integer edge functions, the same samples by the same top-left rule;
+//!    a box of up to 4 x 4 samples as one coverage mask). Each sample keeps the nearest
+//!    triangle and its perspective barycentrics (deferred).
 //! 4. **Lighting of what is drawn**: Gouraud lights each vertex of a drawn triangle once, flat
 //!    each drawn source polygon once (at its centroid with its face normal).
 //! 5. **Shading and resolve**: each visible sample is shaded once (Phong: eight at a time
