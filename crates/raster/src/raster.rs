@@ -238,18 +238,24 @@ impl EdgeFn {
     }
 }
 
-/// Side of the sample boxes whose coverage is one bit mask ([`coverage_mask`]).
+/// Columns of one lane group of [`coverage_mask`].
 const QUAD: i32 = 4;
 
-/// The samples of a `width x height` box (both at most [`QUAD`]) inside all three edge
-/// functions, as bits `QUAD r + c` (row `r`, column `c` from the box's first sample): a
-/// sample is in where `F0 | F1 | F2 >= 0`, that is where no `F` is negative.
+/// The samples of a `width x height` box (both at most `4 G`) inside all three edge
+/// functions, as bits `4 G r + c` (row `r`, column `c` from the box's first sample): a sample
+/// is in where `F0 | F1 | F2 >= 0`, that is where no `F` is negative.
 #[inline]
-fn coverage_mask(edges: &[EdgeFn; 3], width: i32, height: i32) -> u32 {
-    let columns = (1u32 << width) - 1;
+fn coverage_mask<const G: usize>(edges: &[EdgeFn; 3], width: i32, height: i32) -> u64 {
+    let stride = QUAD * G as i32;
+    let columns = (1u64 << width) - 1;
     // Four columns of each edge function in the lanes of one register; a lane's sign bit
     // says its sample is outside the edge.
-    let lanes = |e: &EdgeFn| i32x4::new([e.f0, e.f0 + e.fx, e.f0 + 2 * e.fx, e.f0 + 3 * e.fx]);
+    let lanes = |e: &EdgeFn| {
+        std::array::from_fn::<_, G, _>(|g| {
+            let f = e.f0 + QUAD * g as i32 * e.fx;
+            i32x4::new([f, f + e.fx, f + 2 * e.fx, f + 3 * e.fx])
+        })
+    };
     let [e0, e1, e2] = edges;
     let (mut f0, mut f1, mut f2) = (lanes(e0), lanes(e1), lanes(e2));
     let (fy0, fy1, fy2) = (
@@ -259,11 +265,14 @@ fn coverage_mask(edges: &[EdgeFn; 3], width: i32, height: i32) -> u32 {
     );
     let mut mask = 0;
     for r in 0..height {
-        let outside = (f0 | f1 | f2).move_mask() as u32;
-        mask |= (!outside & columns) << (QUAD * r);
-        f0 += fy0;
-        f1 += fy1;
-        f2 += fy2;
+        let mut outside = 0;
+        for g in 0..G {
+            outside |= u64::from((f0[g] | f1[g] | f2[g]).move_mask() as u32) << (QUAD * g as i32);
+            f0[g] += fy0;
+            f1[g] += fy1;
+            f2[g] += fy2;
+        }
+        mask |= (!outside & columns) << (stride * r);
     }
     mask
 }
@@ -355,14 +364,21 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
             EdgeFn::new(a, b, !mid_right, x0, y0),
             EdgeFn::new(b, c, !mid_right, x0, y0),
         ];
-        if k1 - k0 <= QUAD && j1 - j0 <= QUAD {
-            // Most triangles of a fine mesh: their samples as one mask, before the plane
-            // equations, which a triangle between the sample centres does not need.
-            let mask = coverage_mask(&edges, k1 - k0, j1 - j0);
+        // Nearly every triangle of a fine mesh: its samples as one mask, before the plane
+        // equations, which a triangle between the sample centres does not need.
+        let (bw, bh) = (k1 - k0, j1 - j0);
+        let mask = if bw <= QUAD && bh <= QUAD {
+            Some((coverage_mask::<1>(&edges, bw, bh), 2))
+        } else if bw <= 2 * QUAD && bh <= 2 * QUAD {
+            Some((coverage_mask::<2>(&edges, bw, bh), 3))
+        } else {
+            None
+        };
+        if let Some((mask, shift)) = mask {
             if mask == 0 {
                 return 0;
             }
-            quad = Some(mask);
+            quad = Some((mask, shift));
         }
     }
 
@@ -382,14 +398,14 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
     let origin = a.a + dadx * ((kref as f32 + 0.5) - a.x as f32 * INV_SUB);
     let ay = a.y as f32 * INV_SUB;
 
-    if let Some(mut mask) = quad {
+    if let Some((mut mask, shift)) = quad {
         // Only the covered samples, in row order (a branch per candidate sample was
-        // mispredicted often).
+        // mispredicted often); bit `r << shift | c` is row `r`, column `c`.
         let covered = mask.count_ones() as usize;
         while mask != 0 {
             let bit = mask.trailing_zeros() as i32;
             mask &= mask - 1;
-            let (j, k) = (j0 + bit / QUAD, k0 + bit % QUAD);
+            let (j, k) = (j0 + (bit >> shift), k0 + (bit & ((1 << shift) - 1)));
             let i = (j - tile.y0) as usize * w + (k - tile.x0) as usize;
             if count {
                 s.ids[i] += 1;
@@ -662,13 +678,29 @@ mod tests {
                 fy: next(1 << 20),
             });
             let (width, height) = (1 + next(3).abs(), 1 + next(3).abs());
-            let mask = coverage_mask(&edges, width, height);
-            for r in 0..QUAD {
-                for c in 0..QUAD {
-                    let f = edges.map(|e| e.f0 + c * e.fx + r * e.fy);
-                    let inside = c < width && r < height && f.iter().all(|&f| f >= 0);
-                    assert_eq!(mask >> (QUAD * r + c) & 1 == 1, inside, "{edges:?} {c} {r}");
-                    covered += usize::from(inside);
+            let (width8, height8) = (1 + next(7).abs(), 1 + next(7).abs());
+            for (mask, side, width, height) in [
+                (
+                    coverage_mask::<1>(&edges, width, height),
+                    QUAD,
+                    width,
+                    height,
+                ),
+                (
+                    coverage_mask::<2>(&edges, width8, height8),
+                    2 * QUAD,
+                    width8,
+                    height8,
+                ),
+            ] {
+                for r in 0..side {
+                    for c in 0..side {
+                        let f = edges.map(|e| e.f0 + c * e.fx + r * e.fy);
+                        let inside = c < width && r < height && f.iter().all(|&f| f >= 0);
+                        let bit = mask >> (side * r + c) & 1 == 1;
+                        assert_eq!(bit, inside, "{edges:?} {side} {c} {r}");
+                        covered += usize::from(inside);
+                    }
                 }
             }
         }
