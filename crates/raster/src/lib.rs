@@ -16,7 +16,7 @@
 //!    the scanline algorithm: for each sample row the exact integer span `[Q, R)` from the
 //!    edges, then one vector add per sample for depth and the interpolation weights (small
 //!    triangles: three integer edge functions, the same samples by the same top-left rule;
-//!    a box of up to 4 x 4 samples as one coverage mask). Each sample keeps the nearest
+//!    a box of up to 8 x 8 samples as one coverage mask). Each sample keeps the nearest
 //!    triangle and its perspective barycentrics (deferred).
 //! 4. **Lighting of what is drawn**: Gouraud lights each vertex of a drawn triangle once, flat
 //!    each drawn source polygon once (at its centroid with its face normal).
