@@ -238,6 +238,31 @@ impl EdgeFn {
     }
 }
 
+/// One covered sample `i` of the edge-function paths: counted, or its attributes `at()` kept
+/// as `write` makes them where they are nearer than what the sample holds.
+#[allow(clippy::inline_always)]
+#[inline(always)]
+fn depth_test(
+    s: &mut TileScratch,
+    i: usize,
+    count: bool,
+    id: u32,
+    write: &mut impl FnMut(usize, Vec4) -> Option<Vec4>,
+    at: impl FnOnce() -> Vec4,
+) {
+    if count {
+        s.ids[i] += 1;
+        return;
+    }
+    let val = at();
+    if val.x < s.zpq[i].x
+        && let Some(val) = write(i, val)
+    {
+        s.zpq[i] = val;
+        s.ids[i] = id;
+    }
+}
+
 /// Columns of one lane group of [`coverage_mask`].
 const QUAD: i32 = 4;
 
@@ -407,18 +432,10 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
             mask &= mask - 1;
             let (j, k) = (j0 + (bit >> shift), k0 + (bit & ((1 << shift) - 1)));
             let i = (j - tile.y0) as usize * w + (k - tile.x0) as usize;
-            if count {
-                s.ids[i] += 1;
-                continue;
-            }
-            let row_origin = origin + dady * ((j as f32 + 0.5) - ay);
-            let val = row_origin + dadx * (k - kref) as f32;
-            if val.x < s.zpq[i].x
-                && let Some(val) = write(i, val)
-            {
-                s.zpq[i] = val;
-                s.ids[i] = id;
-            }
+            depth_test(s, i, count, id, &mut write, || {
+                let row_origin = origin + dady * ((j as f32 + 0.5) - ay);
+                row_origin + dadx * (k - kref) as f32
+            });
         }
         return covered;
     }
@@ -438,17 +455,9 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
                 }
                 let i = row + (k - tile.x0) as usize;
                 covered += 1;
-                if count {
-                    s.ids[i] += 1;
-                    continue;
-                }
-                let val = row_origin + dadx * (k - kref) as f32;
-                if val.x < s.zpq[i].x
-                    && let Some(val) = write(i, val)
-                {
-                    s.zpq[i] = val;
-                    s.ids[i] = id;
-                }
+                depth_test(s, i, count, id, &mut write, || {
+                    row_origin + dadx * (k - kref) as f32
+                });
             }
         }
         return covered;
