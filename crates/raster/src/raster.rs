@@ -389,21 +389,22 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
             EdgeFn::new(a, b, !mid_right, x0, y0),
             EdgeFn::new(b, c, !mid_right, x0, y0),
         ];
-        // Nearly every triangle of a fine mesh: its samples as one mask, before the plane
-        // equations, which a triangle between the sample centres does not need.
+        // Nearly every triangle of a fine mesh: its samples as one mask (and the bit shift of
+        // its rows), before the plane equations, which a triangle between the sample centres
+        // does not need.
         let (bw, bh) = (k1 - k0, j1 - j0);
-        let mask = if bw <= QUAD && bh <= QUAD {
-            Some((coverage_mask::<1>(&edges, bw, bh), 2))
+        quad = if bw <= QUAD && bh <= QUAD {
+            Some((coverage_mask::<1>(&edges, bw, bh), QUAD.trailing_zeros()))
         } else if bw <= 2 * QUAD && bh <= 2 * QUAD {
-            Some((coverage_mask::<2>(&edges, bw, bh), 3))
+            Some((
+                coverage_mask::<2>(&edges, bw, bh),
+                (2 * QUAD).trailing_zeros(),
+            ))
         } else {
             None
         };
-        if let Some((mask, shift)) = mask {
-            if mask == 0 {
-                return 0;
-            }
-            quad = Some((mask, shift));
+        if quad.is_some_and(|(mask, _)| mask == 0) {
+            return 0;
         }
     }
 

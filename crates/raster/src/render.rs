@@ -51,6 +51,17 @@ struct MeshInfo {
     slot_base: u32,
 }
 
+impl MeshInfo {
+    /// The material index of source polygon `face` of `mesh`.
+    #[inline]
+    fn material(&self, mesh: &DrawMesh<'_>, face: usize) -> u32 {
+        match self.uniform {
+            Some(index) => index,
+            None => mesh.face_materials[face],
+        }
+    }
+}
+
 /// One material of one mesh, as forward Phong's sample ids name it (`GBUFFER + slot`).
 #[derive(Clone, Copy, Debug)]
 struct Slot {

@@ -125,10 +125,7 @@ impl ShadeCache {
                     self.c = edges(map3(tri, |v| colors[v as usize].into()));
                     self.c4 = splat(&self.c);
                 }
-                let index = match info.uniform {
-                    Some(index) => index,
-                    None => mesh.face_materials[face],
-                };
+                let index = info.material(mesh, face);
                 let key = (m as u32, index);
                 if !self.valid || key != self.material_key {
                     self.material = mesh.materials[index as usize];
@@ -399,11 +396,7 @@ impl ForwardPhong {
     #[inline]
     pub(super) fn id(f: &Frame<'_, '_>, m: usize, face: u32) -> u32 {
         let info = f.info[m];
-        let index = match info.uniform {
-            Some(index) => index,
-            None => f.meshes[m].face_materials[face as usize],
-        };
-        GBUFFER + info.slot_base + index
+        GBUFFER + info.slot_base + info.material(&f.meshes[m], face as usize)
     }
 
     /// Writes the point at sample `i`, `a = (z, b1/w, b2/w, 1/w)`, into `g`.
