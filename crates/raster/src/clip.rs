@@ -1,6 +1,8 @@
 //! The snap to the fixed-point sample grid and homogeneous clipping (Sutherland-Hodgman).
 
+use bytemuck::cast;
 use glam::{Mat4, Vec3, Vec4};
+use wide::{CmpGe, CmpGt, CmpLe, f32x4, i32x4};
 
 /// Fixed-point units per sample (8 fractional bits).
 pub(crate) const SUB: i64 = 256;
@@ -105,45 +107,50 @@ impl Viewport {
     }
 
     /// [`Viewport::screen`] of [`Viewport::transform`] for four points at once, channel by
-    /// channel: the same IEEE operations in the same order, so the same bits.
+    /// channel: the same IEEE operations in the same order, so the same bits. The snap is done
+    /// in the lanes too (`round`'s truncation and correction), and the four results leave as
+    /// one transpose: taking each lane out to branch on it cost more than all the arithmetic.
     #[inline]
     pub fn screen4(&self, vp: &Mat4, p: &[Vec3; 4]) -> [ScreenVert; 4] {
-        let lanes = |c: usize| Vec4::new(p[0][c], p[1][c], p[2][c], p[3][c]);
+        let lanes = |c: usize| f32x4::new([p[0][c], p[1][c], p[2][c], p[3][c]]);
         let (x, y, z) = (lanes(0), lanes(1), lanes(2));
         let m = vp.transpose();
         // Row r of `vp` is column r of its transpose: clip_r = ((m_r0 x + m_r1 y) + m_r2 z) + m_r3.
         let row = |r: Vec4| {
-            Vec4::splat(r.x) * x + Vec4::splat(r.y) * y + Vec4::splat(r.z) * z + Vec4::splat(r.w)
+            f32x4::splat(r.x) * x
+                + f32x4::splat(r.y) * y
+                + f32x4::splat(r.z) * z
+                + f32x4::splat(r.w)
         };
         let (cx, cy, cz, cw) = (row(m.x_axis), row(m.y_axis), row(m.z_axis), row(m.w_axis));
-        let q = Vec4::ONE / cw;
-        let fx = (cx * q + Vec4::ONE) * self.sx;
-        let fy = (Vec4::ONE - cy * q) * self.sy;
-        let zw = (cz * q) * 0.5 + Vec4::splat(0.5);
-        let limit = Vec4::splat(LIMIT);
+        let one = f32x4::ONE;
+        let q = one / cw;
+        let fx = (cx * q + one) * f32x4::splat(self.sx);
+        let fy = (one - cy * q) * f32x4::splat(self.sy);
+        let zw = (cz * q) * f32x4::splat(0.5) + f32x4::splat(0.5);
+        let limit = f32x4::splat(LIMIT);
         // As `screen`: inside near and far, `w > 0`, within the limit, finite depth (every
         // comparison is false for NaN).
-        let ok = cz.cmpge(-cw)
-            & cz.cmple(cw)
-            & cw.cmpgt(Vec4::ZERO)
-            & fx.abs().cmple(limit)
-            & fy.abs().cmple(limit)
-            & zw.is_finite_mask();
-        let ok = ok.bitmask();
-        let (fx, fy, zw, q) = (fx.to_array(), fy.to_array(), zw.to_array(), q.to_array());
-        let lane = |i: usize| {
-            if ok & (1 << i) == 0 {
-                ScreenVert::CLIP
-            } else {
-                ScreenVert {
-                    x: round(fx[i]),
-                    y: round(fy[i]),
-                    z: zw[i],
-                    q: q[i],
-                }
+        let ok = cz.cmp_ge(-cw)
+            & cz.cmp_le(cw)
+            & cw.cmp_gt(f32x4::ZERO)
+            & fx.abs().cmp_le(limit)
+            & fy.abs().cmp_le(limit)
+            & zw.is_finite();
+        let ok: i32x4 = cast(ok);
+        let clip = i32x4::splat(ScreenVert::CLIP.x);
+        let (ix, iy) = (ok.blend(round4(fx), clip), ok.blend(round4(fy), clip));
+        // `CLIP` has zero depth and `1 / w`: its bits are zero.
+        let (iz, iq) = (ok & cast::<_, i32x4>(zw), ok & cast::<_, i32x4>(q));
+        i32x4::transpose([ix, iy, iz, iq]).map(|v| {
+            let [x, y, z, q] = v.to_array();
+            ScreenVert {
+                x,
+                y,
+                z: f32::from_bits(z as u32),
+                q: f32::from_bits(q as u32),
             }
-        };
-        [lane(0), lane(1), lane(2), lane(3)]
+        })
     }
 
     /// Window coordinates of a clip-space point: `x_w = (x / w + 1) / 2 * width`,
@@ -249,6 +256,16 @@ fn round(v: f32) -> i32 {
     if (i as f32) > t { i - 1 } else { i }
 }
 
+/// [`round`] in four lanes, for `|v| <= LIMIT` (other lanes give unspecified values): the
+/// truncation is exact there, so the correction sees the same `i` and `t` as the scalar one.
+#[inline]
+fn round4(v: f32x4) -> i32x4 {
+    let t = v + f32x4::splat(0.5);
+    let i = t.fast_trunc_int();
+    // The mask is -1 where `i > t`, which is `i - 1`.
+    i + cast::<_, i32x4>(i.round_float().cmp_gt(t))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -312,6 +329,21 @@ mod tests {
         assert_eq!(round(-1.5), -1);
         assert_eq!(round(-1.51), -2);
         assert_eq!(round(0.0), 0);
+    }
+
+    #[test]
+    fn round4_is_round_lane_by_lane() {
+        // Halves, values just off them, negatives, and the ends of the range.
+        let mut values = vec![LIMIT, -LIMIT, 0.0, -0.0, 0.5, -0.5, 1.5, -1.5, -2.5];
+        for k in -3000..3000 {
+            let v = k as f32 * 0.25;
+            values.extend([v, v.next_up(), v.next_down(), v * 4097.0 + 0.5]);
+        }
+        for four in values.chunks_exact(4) {
+            let got = round4(f32x4::new(four.try_into().unwrap())).to_array();
+            let want = [0, 1, 2, 3].map(|i| round(four[i]));
+            assert_eq!(got, want, "{four:?}");
+        }
     }
 
     #[test]
