@@ -330,22 +330,23 @@ pub(crate) fn raster_triangle_with(
     count: bool,
     write: impl FnMut(usize, Vec4) -> Option<Vec4>,
 ) -> usize {
-    raster_triangle_lazy(s, tile, v, id, count, move || write)
+    raster_triangle_lazy(s, tile, *v, id, count, move || write)
 }
 
 /// As [`raster_triangle_with`], with the `write` of the samples made by `writer()` only once
 /// the triangle may cover one of them: a triangle of a fine mesh that falls between the
-/// sample centres (about one in six at 1080p) then loads nothing for forward shading.
+/// sample centres (about one in six at 1080p) then loads nothing for forward shading. The
+/// corners come by value, so that a caller's corners need not live in memory.
 #[inline]
 pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
     s: &mut TileScratch,
     tile: &Tile,
-    v: &[SetupVert; 3],
+    v: [SetupVert; 3],
     id: u32,
     count: bool,
     writer: impl FnOnce() -> W,
 ) -> usize {
-    let [mut a, mut b, mut c] = *v;
+    let [mut a, mut b, mut c] = v;
     if b.y < a.y {
         std::mem::swap(&mut a, &mut b);
     }

@@ -1510,7 +1510,7 @@ fn raster_tile(
                             let (tri, face) = (triangles[t], source_face[t]);
                             let g = &mut gbuf;
                             let id = shade::ForwardPhong::id(f, ch.mesh, face);
-                            raster_triangle_lazy(s, tile, v, id, false, move || {
+                            raster_triangle_lazy(s, tile, *v, id, false, move || {
                                 let fp = shade::ForwardPhong::new(f, ch.mesh, tri);
                                 move |i, a| {
                                     fp.write(g, i, a);
@@ -1526,48 +1526,37 @@ fn raster_tile(
                     }
                     let tri = triangles[(e - info.prim_base) as usize];
                     let [a, b, c] = crate::map3(tri, |i| f.verts[info.vert_base + i as usize]);
-                    let v = if perspective {
-                        [
-                            SetupVert {
-                                x: a.x,
-                                y: a.y,
-                                a: Vec4::new(a.z, 0.0, 0.0, a.q),
-                            },
-                            SetupVert {
-                                x: b.x,
-                                y: b.y,
-                                a: Vec4::new(b.z, b.q, 0.0, b.q),
-                            },
-                            SetupVert {
-                                x: c.x,
-                                y: c.y,
-                                a: Vec4::new(c.z, 0.0, c.q, c.q),
-                            },
-                        ]
+                    // `v` stays in registers: it goes by value to the hot paths and as a copy
+                    // (`&{ v }`) to the cold ones. With its address taken it lived on the stack,
+                    // and its `(x, y)` came back as one 8-byte load of two 4-byte stores, a
+                    // failed store forward on every entry (pass 1 of the 1M sphere: 15 %).
+                    let q = if perspective {
+                        [a.q, b.q, c.q]
                     } else {
-                        [
-                            SetupVert {
-                                x: a.x,
-                                y: a.y,
-                                a: Vec4::new(a.z, 0.0, 0.0, 1.0),
-                            },
-                            SetupVert {
-                                x: b.x,
-                                y: b.y,
-                                a: Vec4::new(b.z, 1.0, 0.0, 1.0),
-                            },
-                            SetupVert {
-                                x: c.x,
-                                y: c.y,
-                                a: Vec4::new(c.z, 0.0, 1.0, 1.0),
-                            },
-                        ]
+                        [1.0; 3]
                     };
+                    let v = [
+                        SetupVert {
+                            x: a.x,
+                            y: a.y,
+                            a: Vec4::new(a.z, 0.0, 0.0, q[0]),
+                        },
+                        SetupVert {
+                            x: b.x,
+                            y: b.y,
+                            a: Vec4::new(b.z, q[1], 0.0, q[1]),
+                        },
+                        SetupVert {
+                            x: c.x,
+                            y: c.y,
+                            a: Vec4::new(c.z, 0.0, q[2], q[2]),
+                        },
+                    ];
                     if phong && small(&v) {
                         let face = source_face[(e - info.prim_base) as usize];
                         let g = &mut gbuf;
                         let id = shade::ForwardPhong::id(f, ch.mesh, face);
-                        raster_triangle_lazy(s, tile, &v, id, false, move || {
+                        raster_triangle_lazy(s, tile, v, id, false, move || {
                             let fp = shade::ForwardPhong::new(f, ch.mesh, tri);
                             move |i, a| {
                                 fp.write(g, i, a);
@@ -1577,7 +1566,7 @@ fn raster_tile(
                     } else if forward {
                         let t = (e - info.prim_base) as usize;
                         let done = &mut shaded;
-                        raster_triangle_lazy(s, tile, &v, FORWARD, false, move || {
+                        raster_triangle_lazy(s, tile, v, FORWARD, false, move || {
                             let c = shade::corner_colors(f, info, t, tri);
                             move |_, a| {
                                 *done += 1;
@@ -1585,9 +1574,9 @@ fn raster_tile(
                             }
                         });
                     } else if masked {
-                        raster_masked(s, f, tile, &v, e, count, ch.mesh);
+                        raster_masked(s, f, tile, &{ v }, e, count, ch.mesh);
                     } else {
-                        raster_triangle(s, tile, &v, e, count);
+                        raster_triangle(s, tile, &{ v }, e, count);
                     }
                 }
             }
