@@ -1034,6 +1034,43 @@ fn setup_chunk(ch: &mut Chunk, f: &Frame<'_, '_>) {
     }
 }
 
+/// The first triangle of `t..end` that [`setup_triangles`] must look at: one that may be
+/// drawn, needs clipping or has an index out of range. The others, back faces and triangles
+/// of no area (three in four of the 1M-triangle sphere), are passed over here, in a loop small
+/// enough to keep its values in registers (in the setup loop they cost 80 instructions each,
+/// a quarter of them spills).
+#[inline]
+fn next_candidate(
+    triangles: &[[u32; 3]],
+    source_face: &[u32],
+    verts: &[ScreenVert],
+    nf: usize,
+    cull: bool,
+    mut t: usize,
+    end: usize,
+) -> usize {
+    let (triangles, source_face) = (&triangles[..end], &source_face[..end]);
+    while t < end {
+        let [i, j, k] = triangles[t];
+        let (Some(a), Some(b), Some(c)) = (
+            verts.get(i as usize),
+            verts.get(j as usize),
+            verts.get(k as usize),
+        ) else {
+            return t;
+        };
+        if source_face[t] as usize >= nf || a.needs_clip() || b.needs_clip() || c.needs_clip() {
+            return t;
+        }
+        let o = orient((a.x, a.y), (b.x, b.y), (c.x, c.y));
+        if o != 0 && !(cull && o > 0) {
+            return t;
+        }
+        t += 1;
+    }
+    end
+}
+
 fn setup_triangles(
     ch: &mut Chunk,
     f: &Frame<'_, '_>,
@@ -1056,7 +1093,13 @@ fn setup_triangles(
         .map(|s| s.opacity)
         .filter(|o| o.iter().any(Option::is_some));
     let perspective = f.settings.interpolation == Interpolation::Perspective;
-    for t in ch.start..ch.end {
+    let mut next = ch.start;
+    while next < ch.end {
+        let t = next_candidate(triangles, source_face, verts, nf, cull, next, ch.end);
+        if t == ch.end {
+            break;
+        }
+        next = t + 1;
         let tri = triangles[t];
         if let Some(&bad) = tri.iter().find(|&&i| i as usize >= nv) {
             return Err(RasterError::Index {

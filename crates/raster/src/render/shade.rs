@@ -342,13 +342,14 @@ pub(super) fn corner_colors(
     t: usize,
     tri: [u32; 3],
 ) -> [Vec3A; 3] {
-    edges(
-        match info.corner_base {
-            Some(base) => f.corner_colors[base + t],
-            None => map3(tri, |v| f.vert_colors[info.vert_base + v as usize]),
-        }
-        .map(Vec3A::from),
-    )
+    // Widened in each branch: one `[Vec3; 3]` for both went through the stack, and its
+    // 16-byte loads spanned two 12-byte stores (a failed store forward every triangle).
+    edges(match info.corner_base {
+        Some(base) => map3(f.corner_colors[base + t], Vec3A::from),
+        None => map3(tri, |v| {
+            Vec3A::from(f.vert_colors[info.vert_base + v as usize])
+        }),
+    })
 }
 
 /// Gouraud at a sample, forward: `(z, c)` with `c = sum b_i c_i` from `a = (z, b1/w, b2/w,
