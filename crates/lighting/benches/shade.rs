@@ -56,6 +56,22 @@ fn shade(c: &mut Criterion) {
                 sum
             });
         });
+        // The same batches in one call (as pass 2 shades a tile's batches).
+        let mut out = vec![[[0.0; LANES]; 3]; batches.len()];
+        c.bench_function(
+            &format!("shade_batches_1024_points_one_light_{name}"),
+            |b| {
+                b.iter(|| {
+                    lighting.shade_batches(
+                        Vec3::new(0.0, 0.0, 5.0),
+                        black_box(&batches),
+                        |points| (&material, points),
+                        &mut out,
+                    );
+                    out[0][0][0] + out[127][1][7]
+                });
+            },
+        );
         // A material per lane, as metallic-roughness maps give them: exponents from 1 to
         // about 4998, rarely integers (most lanes take `powf`, or skip it where it is 0).
         let materials: Vec<MaterialBatch> = (0..batches.len())

@@ -271,7 +271,7 @@ mod avx {
     use glam::{Vec3, Vec4};
 
     use super::{Coefficients, Lanes, Wide, shade_lanes};
-    use crate::{Lighting, PointBatch};
+    use crate::{Lighting, Material, PointBatch};
 
     /// Whether the CPU runs [`shade`] (detected once, then cached by the standard library).
     #[inline]
@@ -293,6 +293,37 @@ mod avx {
         assert!(available(), "AVX shading on a CPU without AVX");
         // SAFETY: the CPU supports AVX, checked just above.
         unsafe { shade_avx(lighting, material, points, eye) }
+    }
+
+    /// [`super::shade_lanes`] in AVX registers for each batch of `items`, into `out`.
+    ///
+    /// # Panics
+    /// If the CPU has no AVX (callers check [`available`] first).
+    #[inline]
+    pub(super) fn shade_many<'a, T>(
+        lighting: &Lighting,
+        eye: Vec3,
+        items: &'a [T],
+        batch: impl Fn(&'a T) -> (&'a Material, &'a PointBatch),
+        out: &mut [[Lanes; 3]],
+    ) {
+        assert!(available(), "AVX shading on a CPU without AVX");
+        // SAFETY: the CPU supports AVX, checked just above.
+        unsafe { shade_many_avx(lighting, eye, items, batch, out) }
+    }
+
+    #[target_feature(enable = "avx")]
+    fn shade_many_avx<'a, T>(
+        lighting: &Lighting,
+        eye: Vec3,
+        items: &'a [T],
+        batch: impl Fn(&'a T) -> (&'a Material, &'a PointBatch),
+        out: &mut [[Lanes; 3]],
+    ) {
+        for (item, o) in items.iter().zip(out) {
+            let (material, points) = batch(item);
+            *o = shade_lanes::<F8, Material>(lighting, material, points, eye);
+        }
     }
 
     #[target_feature(enable = "avx")]
@@ -637,6 +668,50 @@ impl Lighting {
             return avx::shade(self, material, points, eye);
         }
         shade_lanes::<sse::F8, _>(self, material, points, eye)
+    }
+
+    /// [`Lighting::shade_batch`] for many batches, in one call: `out[i]` is the colours of
+    /// `batch(&items[i]) = (material, points)`, to the bit as `shade_batch` gives them (the
+    /// lanes are chosen once, and the batches run back to back without a call between them).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use illum_lighting::{LANES, Lanes, Light, Lighting, Material, PointBatch};
+    ///
+    /// let lighting = Lighting {
+    ///     lights: vec![Light::point(Vec3::new(1.0, 2.0, 5.0), Vec3::ONE)],
+    ///     ..Lighting::default()
+    /// };
+    /// let m = Material::grey(0.1, 0.5, 0.4, 20.0);
+    /// let mut points = PointBatch::default();
+    /// for i in 0..LANES {
+    ///     points.set(i, Vec3::new(i as f32 * 0.1, 0.0, 0.0), Vec3::Z, Vec3::ONE);
+    /// }
+    /// let eye = Vec3::new(0.0, 0.0, 5.0);
+    /// let items = [(m, points); 3];
+    /// let mut out = [[[0.0; LANES]; 3]; 3];
+    /// lighting.shade_batches(eye, &items, |(m, p)| (m, p), &mut out);
+    /// assert_eq!(out[2], lighting.shade_batch(&m, &points, eye));
+    /// ```
+    ///
+    /// # Panics
+    /// If `out` is shorter than `items`.
+    pub fn shade_batches<'a, T>(
+        &self,
+        eye: Vec3,
+        items: &'a [T],
+        batch: impl Fn(&'a T) -> (&'a Material, &'a PointBatch),
+        out: &mut [[Lanes; 3]],
+    ) {
+        assert!(out.len() >= items.len(), "fewer outputs than batches");
+        #[cfg(target_arch = "x86_64")]
+        if avx::available() {
+            return avx::shade_many(self, eye, items, batch, out);
+        }
+        for (item, o) in items.iter().zip(out) {
+            let (material, points) = batch(item);
+            *o = shade_lanes::<sse::F8, _>(self, material, points, eye);
+        }
     }
 
     /// [`Lighting::shade_batch`] with a material per lane: lane `i` equals

@@ -255,3 +255,40 @@ fn one_material_in_every_lane_is_the_uniform_batch() {
     // And the specular highlight is there: lane 0 faces the light more than lane 4.
     assert!(each[0][0] > each[0][4], "{each:?}");
 }
+
+proptest! {
+    /// Many batches in one call, each with its own material, are the batches one by one to the
+    /// bit (hostile inputs included), and nothing past the batches' outputs is written.
+    #[test]
+    fn batches_in_one_call_are_the_batches_one_by_one(
+        batches in prop::collection::vec(
+            (prop::collection::vec((any_v3(), any_v3(), any_v3()), LANES), material()),
+            1..6,
+        ),
+        light in (v3(), unit(), 0.0f32..3.0, 0.0f32..2.0),
+        blinn in any::<bool>(),
+        eye in any_v3(),
+    ) {
+        let lighting = three_lights(light, 2.5, blinn);
+        let items: Vec<(Material, PointBatch)> = batches
+            .iter()
+            .map(|(pts, m)| {
+                let mut batch = PointBatch::default();
+                for (i, (p, nrm, t)) in pts.iter().enumerate() {
+                    batch.set(i, *p, *nrm, *t);
+                }
+                (*m, batch)
+            })
+            .collect();
+        let untouched = [[7.0f32; LANES]; 3];
+        let mut out = vec![untouched; items.len() + 1];
+        lighting.shade_batches(eye, &items, |(m, b)| (m, b), &mut out);
+        for (k, (m, b)) in items.iter().enumerate() {
+            let one = lighting.shade_batch(m, b, eye);
+            for c in 0..3 {
+                prop_assert_eq!(out[k][c].map(f32::to_bits), one[c].map(f32::to_bits), "batch {} channel {}", k, c);
+            }
+        }
+        prop_assert_eq!(out[items.len()], untouched);
+    }
+}

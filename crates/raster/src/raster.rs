@@ -116,6 +116,8 @@ pub(crate) struct TileScratch {
     /// The texture coordinates of the textured batches of `gathered` (by batch index; apart,
     /// so that untextured frames do not carry them through the cache).
     pub gathered_uvd: Vec<[crate::texture::UvAt; illum_lighting::LANES]>,
+    /// Pass 2: the colours of the batches of `gathered`, shaded in one call.
+    pub batch_colors: Vec<[illum_lighting::Lanes; 3]>,
     /// The blend pass: the alpha of each sample (1 opaque, 0 empty, between: blended only).
     pub alpha: Vec<f32>,
     /// Forward Phong: the interpolated points of the samples with [`GBUFFER`] ids.

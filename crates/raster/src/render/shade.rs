@@ -452,12 +452,16 @@ fn lerp3(e: &[Vec3A; 3], b1: f32, b2: f32) -> Vec3A {
     e[0] + e[1] * b1 + e[2] * b2
 }
 
-/// Up to [`LANES`] points of one material waiting for [`Lighting::shade_batch`], and the
-/// samples (or vertices) their colours go to.
+/// Batches that [`Pending`] fills before it shades them, in one call.
+const PENDING_BATCHES: usize = 16;
+
+/// Up to [`PENDING_BATCHES`] batches of [`LANES`] points of one material waiting for
+/// [`Lighting::shade_batches`], and the samples (or vertices) their colours go to.
 pub(super) struct Pending {
     len: usize,
-    slot: [u32; LANES],
-    points: PointBatch,
+    slot: [[u32; LANES]; PENDING_BATCHES],
+    points: [PointBatch; PENDING_BATCHES],
+    colors: [[Lanes; 3]; PENDING_BATCHES],
     material: Material,
     key: (u32, u32),
 }
@@ -466,8 +470,9 @@ impl Default for Pending {
     fn default() -> Self {
         Self {
             len: 0,
-            slot: [0; LANES],
-            points: PointBatch::default(),
+            slot: [[0; LANES]; PENDING_BATCHES],
+            points: [PointBatch::default(); PENDING_BATCHES],
+            colors: [[[0.0; LANES]; 3]; PENDING_BATCHES],
             material: Material::default(),
             key: (u32::MAX, u32::MAX),
         }
@@ -475,8 +480,8 @@ impl Default for Pending {
 }
 
 impl Pending {
-    /// Adds a point; shades and hands out the batch (`out(slot, colour)`) when it is full or
-    /// when the material changes.
+    /// Adds a point; shades and hands out the batches (`out(slot, colour)`) when they are
+    /// full or when the material changes.
     #[inline]
     pub(super) fn push(
         &mut self,
@@ -492,10 +497,11 @@ impl Pending {
             self.key = key;
             self.material = *material;
         }
-        self.points.set(self.len, p, n, tint);
-        self.slot[self.len] = slot;
+        let (b, i) = (self.len / LANES, self.len % LANES);
+        self.points[b].set(i, p, n, tint);
+        self.slot[b][i] = slot;
         self.len += 1;
-        if self.len == LANES {
+        if self.len == LANES * PENDING_BATCHES {
             self.flush(lighting, eye, out);
         }
     }
@@ -510,16 +516,24 @@ impl Pending {
         if self.len == 0 {
             return;
         }
-        // Unused lanes repeat lane 0 so that they compute finite values.
-        for i in self.len..LANES {
+        let nb = self.len.div_ceil(LANES);
+        // Unused lanes of the last batch repeat its lane 0 so that they compute finite values.
+        let last = &mut self.points[nb - 1];
+        for i in (self.len - (nb - 1) * LANES)..LANES {
             for c in 0..3 {
-                self.points.p[c][i] = self.points.p[c][0];
-                self.points.n[c][i] = self.points.n[c][0];
+                last.p[c][i] = last.p[c][0];
+                last.n[c][i] = last.n[c][0];
             }
         }
-        let colors = lighting.shade_batch(&self.material, &self.points, eye);
-        for (i, &slot) in self.slot[..self.len].iter().enumerate() {
-            let c = PointBatch::lane(&colors, i);
+        let material = &self.material;
+        lighting.shade_batches(
+            eye,
+            &self.points[..nb],
+            |p| (material, p),
+            &mut self.colors[..nb],
+        );
+        for (k, &slot) in self.slot.as_flattened()[..self.len].iter().enumerate() {
+            let c = PointBatch::lane(&self.colors[k / LANES], k % LANES);
             out(slot, if c.is_finite() { c } else { Vec3::ZERO });
         }
         self.len = 0;
@@ -624,6 +638,7 @@ pub(super) fn shade_tile(
         rgba,
         gathered,
         gathered_uvd,
+        batch_colors,
         gbuf,
         ..
     } = s;
@@ -756,8 +771,6 @@ pub(super) fn shade_tile(
     shade_mapped_batch(f, &mut mapped, color, ids);
     // Shade: a batch's missing second group repeats the first, so that it computes finite
     // values; lanes of empty samples hold a neighbour's point (see `gather_lanes`).
-    let lighting = f.shader.lighting;
-    let eye = f.shader.eye;
     for (b, g) in gathered[..nb].iter_mut().enumerate() {
         if g.groups == 1 {
             for c in 0..3 {
@@ -773,7 +786,18 @@ pub(super) fn shade_tile(
             }
             textured_tints(f, g, uvd);
         }
-        let colors = lighting.shade_batch(&g.material, &g.points, eye);
+    }
+    // All the tile's batches in one call, back to back.
+    if batch_colors.len() < nb {
+        batch_colors.resize(nb, [[0.0; LANES]; 3]);
+    }
+    f.shader.lighting.shade_batches(
+        f.shader.eye,
+        &gathered[..nb],
+        |g| (&g.material, &g.points),
+        &mut batch_colors[..nb],
+    );
+    for (g, colors) in gathered[..nb].iter().zip(&batch_colors[..nb]) {
         for (grp, &start) in g.start[..g.groups].iter().enumerate() {
             let lane = grp * GROUP;
             let c = stored4(map3([0, 1, 2], |c| {
