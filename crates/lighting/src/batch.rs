@@ -153,6 +153,10 @@ trait Wide:
     fn finite(self) -> Self::Mask;
     /// `if m { a } else { b }` per lane.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// `if m { a } else { +0 }` per lane: one AND, as every mask here is a comparison's (or
+    /// their AND and OR), all ones or all zeros in each lane. (`select` with zero cost two
+    /// more instructions, for `blendv`'s sign-bit rule.)
+    fn or_zero(m: Self::Mask, a: Self) -> Self;
     fn all() -> Self::Mask;
     /// Bit `i` set where lane `i` of `m` is true.
     fn bits(m: Self::Mask) -> u32;
@@ -213,6 +217,10 @@ mod sse {
         #[inline(always)]
         fn select(m: M8, a: Self, b: Self) -> Self {
             Self(Vec4::select(m.0, a.0, b.0), Vec4::select(m.1, a.1, b.1))
+        }
+        #[inline(always)]
+        fn or_zero(m: M8, a: Self) -> Self {
+            Self::select(m, a, Self::splat(0.0))
         }
         #[inline(always)]
         fn all() -> M8 {
@@ -400,6 +408,10 @@ mod avx {
             Self(unsafe { _mm256_blendv_ps(b.0, a.0, m.0) })
         }
         #[inline(always)]
+        fn or_zero(m: M8, a: Self) -> Self {
+            Self(unsafe { _mm256_and_ps(m.0, a.0) })
+        }
+        #[inline(always)]
         fn all() -> M8 {
             M8(unsafe {
                 let z = _mm256_set1_ps(0.0);
@@ -457,7 +469,7 @@ fn dot<W: Wide>(a: [W; 3], b: [W; 3]) -> W {
 fn normalize_or_zero<W: Wide>(v: [W; 3]) -> [W; 3] {
     let rcp = W::splat(1.0) / dot(v, v).sqrt();
     let ok = rcp.finite() & rcp.gt(W::splat(0.0));
-    arr3(|c| W::select(ok, v[c] * rcp, W::splat(0.0)))
+    arr3(|c| W::or_zero(ok, v[c] * rcp))
 }
 
 /// `x^e` per lane for `x >= 0`: repeated squaring for integer `e` in `0..=1024`
@@ -626,7 +638,7 @@ fn shade_lanes<W: Wide, M: Coefficients<W>>(
             let h = normalize_or_zero(arr3(|c| l[c] + v[c]));
             let defined = h[0].ne(zero) | h[1].ne(zero) | h[2].ne(zero);
             let nh = dot(n, h).max(zero);
-            W::select(defined, material.specular_power(nh, live & defined), zero)
+            W::or_zero(defined, material.specular_power(nh, live & defined))
         } else {
             let s = W::splat(2.0) * ndl;
             let r = arr3(|c| s * n[c] - l[c]);
