@@ -473,12 +473,31 @@ fn normalize_or_zero<W: Wide>(v: [W; 3]) -> [W; 3] {
 }
 
 /// `x^e` per lane for `x >= 0`: repeated squaring for integer `e` in `0..=1024`
-/// (relative error about `e * 2^-24`), libm's `powf` otherwise.
+/// (relative error about `e * 2^-24`), libm's `powf` otherwise. The exponents up to 64 (the
+/// usual specular ones, and attenuation's 1 and 2) take a copy of the squaring unrolled for
+/// their value, the same multiplies in the same order without the loop over the bits (5 % of
+/// the low-poly frame's pass 2 as a loop).
 #[inline(always)]
 fn pow8<W: Wide>(x: W, e: f32) -> W {
-    let Some(mut k) = squaring_exponent(e) else {
+    let Some(k) = squaring_exponent(e) else {
         return x.powf(e);
     };
+    macro_rules! unrolled {
+        ($($k:literal)*) => {
+            match k {
+                $($k => squarings(x, $k),)*
+                _ => squarings(x, k),
+            }
+        };
+    }
+    unrolled!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30
+        31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60
+        61 62 63 64)
+}
+
+/// `x^k` by repeated squaring, from the lowest bit of `k` up.
+#[inline(always)]
+fn squarings<W: Wide>(x: W, mut k: u32) -> W {
     let mut result = W::splat(1.0);
     let mut base = x;
     while k != 0 {

@@ -77,6 +77,35 @@ proptest! {
     }
 }
 
+/// Repeated squaring, as the power module documents it: from the lowest bit of `n` up, one
+/// rounding per multiply.
+fn squarings(x: f32, mut n: u32) -> f32 {
+    let (mut result, mut base) = (1.0f32, x);
+    while n != 0 {
+        if n & 1 != 0 {
+            result *= base;
+        }
+        n >>= 1;
+        if n != 0 {
+            base *= base;
+        }
+    }
+    result
+}
+
+/// Every integer exponent, those the batch raises with an unrolled copy (up to 64) and the
+/// others, is the documented squaring to the bit, in every lane.
+#[test]
+fn integer_powers_are_the_squaring_to_the_bit() {
+    let x = [0.0, 0.31, 0.5, 0.77, 0.9, 0.999, 1.0, 1.0001];
+    for n in 0..=1024u32 {
+        let got = pow_lanes(&x, n as f32);
+        for (lane, &v) in x.iter().enumerate() {
+            assert_eq!(got[lane].to_bits(), squarings(v, n).to_bits(), "{v}^{n}");
+        }
+    }
+}
+
 #[test]
 fn powers_by_hand() {
     let x = [0.5; LANES];
