@@ -191,6 +191,45 @@ impl Edge {
     fn col(&self, j: i32) -> i32 {
         (self.base + ceil_div(self.n0 + SUB * i64::from(j) * self.dx, self.d)) as i32
     }
+
+    /// The columns from row `j` on, one row at a time without a division (`dy > 0`).
+    #[inline]
+    fn rows_from(&self, j: i32) -> EdgeRows {
+        let n = self.n0 + SUB * i64::from(j) * self.dx;
+        let c = ceil_div(n, self.d);
+        let step = SUB * self.dx;
+        EdgeRows {
+            col: self.base + c,
+            rem: c * self.d - n,
+            q: step.div_euclid(self.d),
+            r: step.rem_euclid(self.d),
+            d: self.d,
+        }
+    }
+}
+
+/// [`Edge::col`] row after row: with `col = base + ceil(n / d)` and `rem = ceil(n / d) d - n`
+/// (in `[0, d)`), the next row's `n + SUB dx = (c + q) d + (r - rem)` for `SUB dx = q d + r`,
+/// `0 <= r < d`, so its column is `c + q`, one more where `r > rem`, exactly.
+#[derive(Clone, Copy, Debug)]
+struct EdgeRows {
+    col: i64,
+    rem: i64,
+    q: i64,
+    r: i64,
+    d: i64,
+}
+
+impl EdgeRows {
+    /// This row's column; then steps to the next row.
+    #[inline]
+    fn next_col(&mut self) -> i32 {
+        let col = self.col as i32;
+        let carry = i64::from(self.r > self.rem);
+        self.col += self.q + carry;
+        self.rem += carry * self.d - self.r;
+        col
+    }
 }
 
 /// Triangles whose bounding box is at most this many fixed-point units a side (16 samples)
@@ -467,13 +506,22 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
         return covered;
     }
 
-    let long = Edge::new(a.x, a.y, c.x, c.y);
-    let upper = Edge::new(a.x, a.y, b.x, b.y);
+    // The span ends stepped row by row (`EdgeRows`): a division per edge and row cost a tenth
+    // of the low-poly frame's pass 1. An edge is stepped only over the rows it bounds, where
+    // its `dy > 0`.
+    let mut long = Edge::new(a.x, a.y, c.x, c.y).rows_from(j0);
+    let mut upper = (j0 < jb).then(|| Edge::new(a.x, a.y, b.x, b.y).rows_from(j0));
     let lower = Edge::new(b.x, b.y, c.x, c.y);
+    let mut lower_rows = (j0 >= jb).then(|| lower.rows_from(j0));
     let mut covered = 0;
     for j in j0..j1 {
-        let cl = long.col(j);
-        let cs = if j < jb { upper.col(j) } else { lower.col(j) };
+        let cl = long.next_col();
+        let cs = match (j < jb, &mut upper) {
+            (true, Some(u)) => u.next_col(),
+            _ => lower_rows
+                .get_or_insert_with(|| lower.rows_from(j))
+                .next_col(),
+        };
         let (ql, qr) = if mid_right { (cl, cs) } else { (cs, cl) };
         let k0 = ql.max(tile.x0);
         let k1 = qr.min(tile.x1);
@@ -673,6 +721,27 @@ mod tests {
         // Negative coordinates.
         let e = Edge::new(-1000, -1000, -1000, 1000);
         assert_eq!(e.col(0), first_at(-1000));
+    }
+
+    /// Stepped row by row, an edge gives the columns of its division at every row, for
+    /// slopes and sub-sample offsets of both signs.
+    #[test]
+    fn edge_rows_are_the_columns() {
+        let mut seed = 0x9e37_79b9_u32;
+        let mut next = |range: i32| {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 4) as i32 % (2 * range + 1) - range
+        };
+        for _ in 0..2000 {
+            let (tx, ty) = (next(1 << 20), next(1 << 20));
+            let (bx, dy) = (tx + next(1 << 16), 1 + next(1 << 14).abs());
+            let e = Edge::new(tx, ty, bx, ty + dy);
+            let j0 = first_at(ty);
+            let mut rows = e.rows_from(j0);
+            for j in j0..first_at(ty + dy) {
+                assert_eq!(rows.next_col(), e.col(j), "{tx} {ty} {bx} {dy} row {j}");
+            }
+        }
     }
 
     #[test]
