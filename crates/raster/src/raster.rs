@@ -723,15 +723,20 @@ mod tests {
         assert_eq!(e.col(0), first_at(-1000));
     }
 
+    /// Deterministic `i32`s in `-range..=range`: a linear congruential generator's bits from
+    /// `shift` up.
+    fn lcg(mut seed: u32, shift: u32) -> impl FnMut(i32) -> i32 {
+        move |range| {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> shift) as i32 % (2 * range + 1) - range
+        }
+    }
+
     /// Stepped row by row, an edge gives the columns of its division at every row, for
     /// slopes and sub-sample offsets of both signs.
     #[test]
     fn edge_rows_are_the_columns() {
-        let mut seed = 0x9e37_79b9_u32;
-        let mut next = |range: i32| {
-            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (seed >> 4) as i32 % (2 * range + 1) - range
-        };
+        let mut next = lcg(0x9e37_79b9, 4);
         for _ in 0..2000 {
             let (tx, ty) = (next(1 << 20), next(1 << 20));
             let (bx, dy) = (tx + next(1 << 16), 1 + next(1 << 14).abs());
@@ -747,11 +752,7 @@ mod tests {
     #[test]
     fn coverage_mask_is_the_edge_functions_sample_by_sample() {
         // Edge functions of the magnitudes a triangle of at most 16 x 16 samples has.
-        let mut seed = 0x2545_f491_u32;
-        let mut next = |range: i32| {
-            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (seed >> 8) as i32 % (2 * range + 1) - range
-        };
+        let mut next = lcg(0x2545_f491, 8);
         let mut covered = 0;
         for _ in 0..2000 {
             let edges = [(); 3].map(|()| EdgeFn {
