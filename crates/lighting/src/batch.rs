@@ -278,7 +278,7 @@ mod avx {
 
     use glam::{Vec3, Vec4};
 
-    use super::{Coefficients, Lanes, Wide, shade_lanes};
+    use super::{Coefficients, Lanes, Wide, shade_each, shade_lanes};
     use crate::{Lighting, Material, PointBatch};
 
     /// Whether the CPU runs [`shade`] (detected once, then cached by the standard library).
@@ -328,10 +328,7 @@ mod avx {
         batch: impl Fn(&'a T) -> (&'a Material, &'a PointBatch),
         out: &mut [[Lanes; 3]],
     ) {
-        for (item, o) in items.iter().zip(out) {
-            let (material, points) = batch(item);
-            *o = shade_lanes::<F8, Material>(lighting, material, points, eye);
-        }
+        shade_each::<F8, T>(lighting, eye, items, batch, out);
     }
 
     #[target_feature(enable = "avx")]
@@ -475,8 +472,8 @@ fn normalize_or_zero<W: Wide>(v: [W; 3]) -> [W; 3] {
 /// `x^e` per lane for `x >= 0`: repeated squaring for integer `e` in `0..=1024`
 /// (relative error about `e * 2^-24`), libm's `powf` otherwise. The exponents up to 64 (the
 /// usual specular ones, and attenuation's 1 and 2) take a copy of the squaring unrolled for
-/// their value, the same multiplies in the same order without the loop over the bits (5 % of
-/// the low-poly frame's pass 2 as a loop).
+/// their value, the same multiplies in the same order without the loop over the bits (the
+/// loop cost 3.5 % of the low-poly frame's pass 2).
 #[inline(always)]
 fn pow8<W: Wide>(x: W, e: f32) -> W {
     let Some(k) = squaring_exponent(e) else {
@@ -585,6 +582,24 @@ impl<W: Wide> Coefficients<W> for MaterialBatch {
             }
         }
         W::load(&out)
+    }
+}
+
+/// [`shade_lanes`] for each batch of `items` into `out`: the body of
+/// [`Lighting::shade_batches`] for one lane type.
+#[inline(always)]
+fn shade_each<'a, W: Wide, T>(
+    lighting: &Lighting,
+    eye: Vec3,
+    items: &'a [T],
+    batch: impl Fn(&'a T) -> (&'a Material, &'a PointBatch),
+    out: &mut [[Lanes; 3]],
+) where
+    Material: Coefficients<W>,
+{
+    for (item, o) in items.iter().zip(out) {
+        let (material, points) = batch(item);
+        *o = shade_lanes::<W, Material>(lighting, material, points, eye);
     }
 }
 
@@ -739,10 +754,7 @@ impl Lighting {
         if avx::available() {
             return avx::shade_many(self, eye, items, batch, out);
         }
-        for (item, o) in items.iter().zip(out) {
-            let (material, points) = batch(item);
-            *o = shade_lanes::<sse::F8, _>(self, material, points, eye);
-        }
+        shade_each::<sse::F8, T>(self, eye, items, batch, out);
     }
 
     /// [`Lighting::shade_batch`] with a material per lane: lane `i` equals

@@ -507,21 +507,22 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
     }
 
     // The span ends stepped row by row (`EdgeRows`): a division per edge and row cost a tenth
-    // of the low-poly frame's pass 1. An edge is stepped only over the rows it bounds, where
-    // its `dy > 0`.
+    // of the low-poly frame's pass 1. The short side is the upper edge above row `jb`, the
+    // lower one from it on; each is stepped only over the rows it bounds, where its `dy > 0`.
     let mut long = Edge::new(a.x, a.y, c.x, c.y).rows_from(j0);
-    let mut upper = (j0 < jb).then(|| Edge::new(a.x, a.y, b.x, b.y).rows_from(j0));
     let lower = Edge::new(b.x, b.y, c.x, c.y);
-    let mut lower_rows = (j0 >= jb).then(|| lower.rows_from(j0));
+    let mut short = if j0 < jb {
+        Edge::new(a.x, a.y, b.x, b.y).rows_from(j0)
+    } else {
+        lower.rows_from(j0)
+    };
     let mut covered = 0;
     for j in j0..j1 {
+        if j == jb && j > j0 {
+            short = lower.rows_from(j);
+        }
         let cl = long.next_col();
-        let cs = match (j < jb, &mut upper) {
-            (true, Some(u)) => u.next_col(),
-            _ => lower_rows
-                .get_or_insert_with(|| lower.rows_from(j))
-                .next_col(),
-        };
+        let cs = short.next_col();
         let (ql, qr) = if mid_right { (cl, cs) } else { (cs, cl) };
         let k0 = ql.max(tile.x0);
         let k1 = qr.min(tile.x1);

@@ -4,7 +4,7 @@
 //! the source triangle's vertex data when the sample's primitive id changes,
 //! [`ShadeCache::weights`] turns the stored `(b1/w, b2/w, 1/w)` into barycentrics, and
 //! [`shade_tile`] interpolates the attributes and evaluates the model (Phong: eight samples at
-//! a time through [`Lighting::shade_batch`]). Small untextured Phong triangles interpolate
+//! a time, a tile's batches in one call to [`Lighting::shade_batches`]). Small untextured Phong triangles interpolate
 //! their points already in pass 1 ([`ForwardPhong`], into the tile's [`GBuffer`]); pass 2
 //! reads those with the same bits as its own interpolation would give.
 //!
@@ -619,8 +619,8 @@ fn lerp3x4(e: &Splat, b1: Vec4, b2: Vec4) -> [Vec4; 3] {
 /// operation per quantity; other groups sample by sample. Phong without a visibility hook
 /// then runs in two phases, so that the model's long chains of `sqrt` and `/` run back to back
 /// in SIMD registers: *gather* puts the interpolated `p`, `N` and tint of two groups of one
-/// material into a batch (structure of arrays), then *shade* evaluates every batch with
-/// [`Lighting::shade_batch`] and stores its colours. Both phases compute the same bits as the
+/// material into a batch (structure of arrays), then *shade* evaluates all the batches in one
+/// call to [`Lighting::shade_batches`] and stores their colours. Both phases compute the same bits as the
 /// sample-by-sample path, so the image does not depend on which path a sample took.
 pub(super) fn shade_tile(
     s: &mut TileScratch,
