@@ -476,7 +476,13 @@ fn normalize_or_zero<W: Wide>(v: [W; 3]) -> [W; 3] {
 /// loop cost 3.5 % of the low-poly frame's pass 2).
 #[inline(always)]
 fn pow8<W: Wide>(x: W, e: f32) -> W {
-    let Some(k) = squaring_exponent(e) else {
+    pow8_with(x, e, squaring_exponent(e))
+}
+
+/// [`pow8`] with `squaring_exponent(e)` worked out already (`k`).
+#[inline(always)]
+fn pow8_with<W: Wide>(x: W, e: f32, k: Option<u32>) -> W {
+    let Some(k) = k else {
         return x.powf(e);
     };
     macro_rules! unrolled {
@@ -585,6 +591,32 @@ impl<W: Wide> Coefficients<W> for MaterialBatch {
     }
 }
 
+/// A [`Material`] with its exponent's analysis (`squaring_exponent(n)`) done once for the
+/// batches that share it.
+struct Analysed<'a> {
+    material: &'a Material,
+    squarings: Option<u32>,
+}
+
+impl<W: Wide> Coefficients<W> for Analysed<'_> {
+    #[inline(always)]
+    fn ka(&self, c: usize) -> W {
+        W::splat(self.material.ka[c])
+    }
+    #[inline(always)]
+    fn kd(&self, c: usize) -> W {
+        W::splat(self.material.kd[c])
+    }
+    #[inline(always)]
+    fn ks(&self, c: usize) -> W {
+        W::splat(self.material.ks[c])
+    }
+    #[inline(always)]
+    fn specular_power(&self, x: W, _live: W::Mask) -> W {
+        pow8_with(x, self.material.n, self.squarings)
+    }
+}
+
 /// [`shade_lanes`] for each batch of `items` into `out`: the body of
 /// [`Lighting::shade_batches`] for one lane type.
 #[inline(always)]
@@ -597,6 +629,40 @@ fn shade_each<'a, W: Wide, T>(
 ) where
     Material: Coefficients<W>,
 {
+    // One point light without falloff, the usual scene, gets loops of its own: what depends
+    // on the light alone is then worked out once, and nothing is kept from light to light.
+    if let [
+        Light::Point {
+            position,
+            intensity,
+            attenuation,
+        },
+    ] = *lighting.lights.as_slice()
+        && attenuation.p == 0.0
+    {
+        // The factor att = 1 / (1 + K) of every lane, times Il: the products the lanes make.
+        let att = 1.0 / (1.0 + attenuation.k);
+        let light = NearLight {
+            position,
+            radiance: intensity * att,
+            ambient: lighting.ambient,
+        };
+        let blinn = lighting.specular == SpecularModel::Blinn;
+        // Neighbouring batches mostly share their material's exponent.
+        let mut exponent = (f32::NAN.to_bits(), None);
+        for (item, o) in items.iter().zip(out) {
+            let (material, points) = batch(item);
+            if material.n.to_bits() != exponent.0 {
+                exponent = (material.n.to_bits(), squaring_exponent(material.n));
+            }
+            let material = Analysed {
+                material,
+                squarings: exponent.1,
+            };
+            *o = light.shade::<W, _>(&material, points, eye, blinn);
+        }
+        return;
+    }
     for (item, o) in items.iter().zip(out) {
         let (material, points) = batch(item);
         *o = shade_lanes::<W, Material>(lighting, material, points, eye);
@@ -611,18 +677,52 @@ fn shade_lanes<W: Wide, M: Coefficients<W>>(
     points: &PointBatch,
     eye: Vec3,
 ) -> [Lanes; 3] {
-    let zero = W::splat(0.0);
-    let one = W::splat(1.0);
-    let p = arr3(|c| W::load(&points.p[c]));
-    let tint = arr3(|c| W::load(&points.tint[c]));
-    let n = normalize_or_zero(arr3(|c| W::load(&points.n[c])));
-    // V = normalize_or_zero(eye - p).
-    let v = normalize_or_zero(arr3(|c| W::splat(eye[c]) - p[c]));
-    // I = Ka Ia, with Ka and Kd tinted as `Material { ka: ka * t, kd: kd * t }`.
-    let mut acc = arr3(|c| (material.ka(c) * tint[c]) * W::splat(lighting.ambient[c]));
-    let kd = arr3(|c| material.kd(c) * tint[c]);
+    let mut s = Surface::<W>::new(lighting, material, points, eye);
     let blinn = lighting.specular == SpecularModel::Blinn;
     for light in &lighting.lights {
+        s.add_light(light, material, blinn);
+    }
+    s.colors()
+}
+
+/// Eight points being shaded: what the lights need of them, and the sum so far.
+struct Surface<W: Wide> {
+    p: [W; 3],
+    /// `N = normalize_or_zero(n)`.
+    n: [W; 3],
+    /// `V = normalize_or_zero(eye - p)`.
+    v: [W; 3],
+    /// `Kd t`.
+    kd: [W; 3],
+    /// `I`, per channel.
+    acc: [W; 3],
+}
+
+impl<W: Wide> Surface<W> {
+    /// The points with the ambient term, `I = (Ka t) Ia`: `Ka` and `Kd` tinted as
+    /// `Material { ka: ka * t, kd: kd * t }`.
+    #[inline(always)]
+    fn new<M: Coefficients<W>>(
+        lighting: &Lighting,
+        material: &M,
+        points: &PointBatch,
+        eye: Vec3,
+    ) -> Self {
+        let p = arr3(|c| W::load(&points.p[c]));
+        let tint = arr3(|c| W::load(&points.tint[c]));
+        let n = normalize_or_zero(arr3(|c| W::load(&points.n[c])));
+        let v = normalize_or_zero(arr3(|c| W::splat(eye[c]) - p[c]));
+        let acc = arr3(|c| (material.ka(c) * tint[c]) * W::splat(lighting.ambient[c]));
+        let kd = arr3(|c| material.kd(c) * tint[c]);
+        Self { p, n, v, kd, acc }
+    }
+
+    /// `I += att spot Il ((Kd t) max(N.L, 0) + Ks spec)` for one light, with `spec` from
+    /// `R.V` or (`blinn`) `N.H`, where the light arrives.
+    #[inline(always)]
+    fn add_light<M: Coefficients<W>>(&mut self, light: &Light, material: &M, blinn: bool) {
+        let Self { p, n, v, kd, acc } = self;
+        let zero = W::splat(0.0);
         // L, the light's factor att * spot (radiance = Il * factor), and where it arrives.
         let (l, mut live, factor) = match *light {
             Light::Directional { direction, .. } => {
@@ -638,18 +738,15 @@ fn shade_lanes<W: Wide, M: Coefficients<W>>(
                 attenuation,
                 ..
             } => {
-                let to = arr3(|c| W::splat(position[c]) - p[c]);
-                let d = dot(to, to).sqrt();
-                let mut live = d.gt(zero) & d.finite();
-                let inv_d = one / d;
-                let l = arr3(|c| to[c] * inv_d);
+                let (l, d, live) = towards(position, *p);
                 // att = 1 / (d^p + K); d^0 = 1 for every d, as in libm's powf, so that p = 0
                 // gives one factor for every lane (the same IEEE division, done once).
                 let mut factor = if attenuation.p == 0.0 {
                     W::splat(1.0 / (1.0 + attenuation.k))
                 } else {
-                    one / (pow8(d, attenuation.p) + W::splat(attenuation.k))
+                    W::splat(1.0) / (pow8(d, attenuation.p) + W::splat(attenuation.k))
                 };
+                let mut live = live;
                 if let Light::Spot {
                     direction,
                     cos_cutoff,
@@ -665,19 +762,9 @@ fn shade_lanes<W: Wide, M: Coefficients<W>>(
                 (l, live, Some(factor))
             }
         };
-        // N.L, and spec from R.V or N.H clamped at 0 (0 where H is undefined).
-        let ndl = dot(n, l);
+        let ndl = dot(*n, l);
         live = live & ndl.gt(zero);
-        let spec = if blinn {
-            let h = normalize_or_zero(arr3(|c| l[c] + v[c]));
-            let defined = h[0].ne(zero) | h[1].ne(zero) | h[2].ne(zero);
-            let nh = dot(n, h).max(zero);
-            W::or_zero(defined, material.specular_power(nh, live & defined))
-        } else {
-            let s = W::splat(2.0) * ndl;
-            let r = arr3(|c| s * n[c] - l[c]);
-            material.specular_power(dot(r, v).max(zero), live)
-        };
+        let spec = specular(material, *n, l, *v, live, blinn);
         // I += (Il att spot) Kd (N.L) + (Il att spot) Ks spec, where the light arrives.
         let intensity = light.intensity();
         for c in 0..3 {
@@ -690,11 +777,93 @@ fn shade_lanes<W: Wide, M: Coefficients<W>>(
             acc[c] = W::select(live, acc[c] + (diffuse + specular), acc[c]);
         }
     }
-    let mut out = [[0.0; LANES]; 3];
-    for (o, a) in out.iter_mut().zip(acc) {
-        a.store(o);
+
+    /// The colours, per channel and lane.
+    #[inline(always)]
+    fn colors(self) -> [Lanes; 3] {
+        let mut out = [[0.0; LANES]; 3];
+        for (o, a) in out.iter_mut().zip(self.acc) {
+            a.store(o);
+        }
+        out
     }
-    out
+}
+
+/// `L = (light - p) / d` with `d = |light - p|`, and the lanes where it is defined
+/// (`0 < d < inf`).
+#[inline(always)]
+fn towards<W: Wide>(light: Vec3, p: [W; 3]) -> ([W; 3], W, W::Mask) {
+    let to = arr3(|c| W::splat(light[c]) - p[c]);
+    let d = dot(to, to).sqrt();
+    let live = d.gt(W::splat(0.0)) & d.finite();
+    let inv_d = W::splat(1.0) / d;
+    (arr3(|c| to[c] * inv_d), d, live)
+}
+
+/// The specular factor: `max(R.V, 0)^n` with `R = 2 (N.L) N - L`, or (`blinn`) `max(N.H, 0)^n`
+/// with `H = normalize_or_zero(L + V)`, 0 where `H` is undefined; raised in the lanes of
+/// `live` at least.
+#[inline(always)]
+fn specular<W: Wide, M: Coefficients<W>>(
+    material: &M,
+    n: [W; 3],
+    l: [W; 3],
+    v: [W; 3],
+    live: W::Mask,
+    blinn: bool,
+) -> W {
+    let zero = W::splat(0.0);
+    if blinn {
+        let h = normalize_or_zero(arr3(|c| l[c] + v[c]));
+        let defined = h[0].ne(zero) | h[1].ne(zero) | h[2].ne(zero);
+        let nh = dot(n, h).max(zero);
+        W::or_zero(defined, material.specular_power(nh, live & defined))
+    } else {
+        let s = W::splat(2.0) * dot(n, l);
+        let r = arr3(|c| s * n[c] - l[c]);
+        material.specular_power(dot(r, v).max(zero), live)
+    }
+}
+
+/// A scene's one light when it is a point light without falloff (`p = 0`): its radiance
+/// `Il / (1 + K)` is the same at every point.
+struct NearLight {
+    position: Vec3,
+    /// `Il att`, per channel.
+    radiance: Vec3,
+    /// The ambient intensity `Ia`.
+    ambient: Vec3,
+}
+
+impl NearLight {
+    /// [`shade_lanes`] with this one light: the same operations on the same values, ordered
+    /// so that fewer of them are alive at once (the ambient term last).
+    #[inline(always)]
+    fn shade<W: Wide, M: Coefficients<W>>(
+        &self,
+        material: &M,
+        points: &PointBatch,
+        eye: Vec3,
+        blinn: bool,
+    ) -> [Lanes; 3] {
+        let p = arr3(|c| W::load(&points.p[c]));
+        let (l, _, live) = towards(self.position, p);
+        let n = normalize_or_zero(arr3(|c| W::load(&points.n[c])));
+        let ndl = dot(n, l);
+        let live = live & ndl.gt(W::splat(0.0));
+        let v = normalize_or_zero(arr3(|c| W::splat(eye[c]) - p[c]));
+        let spec = specular(material, n, l, v, live, blinn);
+        let mut out = [[0.0; LANES]; 3];
+        for (c, o) in out.iter_mut().enumerate() {
+            let tint = W::load(&points.tint[c]);
+            let ambient = (material.ka(c) * tint) * W::splat(self.ambient[c]);
+            let radiance = W::splat(self.radiance[c]);
+            let diffuse = radiance * (material.kd(c) * tint) * ndl;
+            let specular = radiance * material.ks(c) * spec;
+            W::select(live, ambient + (diffuse + specular), ambient).store(o);
+        }
+        out
+    }
 }
 
 impl Lighting {

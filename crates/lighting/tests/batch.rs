@@ -320,4 +320,49 @@ proptest! {
         }
         prop_assert_eq!(out[items.len()], untouched);
     }
+
+    /// A scene's one light, of each kind (a point light without falloff takes a path of its
+    /// own), over batches with their own materials: the batches one by one, to the bit.
+    #[test]
+    fn one_light_in_one_call_is_the_batches_one_by_one(
+        batches in prop::collection::vec(
+            (prop::collection::vec((any_v3(), any_v3(), any_v3()), LANES), material()),
+            1..6,
+        ),
+        kind in 0usize..4,
+        light in (v3(), unit(), prop_oneof![Just(0.0f32), 0.0f32..3.0], 0.0f32..2.0),
+        blinn in any::<bool>(),
+        eye in any_v3(),
+    ) {
+        let intensity = Vec3::new(1.0, 0.9, 0.8);
+        let attenuation = Attenuation { p: light.2, k: light.3 };
+        let one = match kind {
+            0 => Light::point(light.0, intensity).with_attenuation(Attenuation { p: 0.0, ..attenuation }),
+            1 => Light::point(light.0, intensity).with_attenuation(attenuation),
+            2 => Light::directional(light.1, intensity),
+            _ => Light::spot(light.0, light.1, intensity, 35.0, 2.5).with_attenuation(attenuation),
+        };
+        let lighting = Lighting {
+            lights: vec![one],
+            ..three_lights(light, 2.5, blinn)
+        };
+        let items: Vec<(Material, PointBatch)> = batches
+            .iter()
+            .map(|(pts, m)| {
+                let mut batch = PointBatch::default();
+                for (i, (p, nrm, t)) in pts.iter().enumerate() {
+                    batch.set(i, *p, *nrm, *t);
+                }
+                (*m, batch)
+            })
+            .collect();
+        let mut out = vec![[[7.0f32; LANES]; 3]; items.len()];
+        lighting.shade_batches(eye, &items, |(m, b)| (m, b), &mut out);
+        for (k, (m, b)) in items.iter().enumerate() {
+            let one = lighting.shade_batch(m, b, eye);
+            for c in 0..3 {
+                prop_assert_eq!(out[k][c].map(f32::to_bits), one[c].map(f32::to_bits), "batch {} channel {}", k, c);
+            }
+        }
+    }
 }
