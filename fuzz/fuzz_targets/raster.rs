@@ -113,6 +113,7 @@ fuzz_target!(|data: &[u8]| {
         face_centroids: &face_centroids,
         face_materials: &face_materials,
         materials: &materials,
+        clusters: None,
     };
     let lighting = Lighting {
         ambient: Vec3::splat(0.3),

@@ -56,6 +56,7 @@
 //!     face_centroids: &[Vec3::new(0.0, -1.0 / 3.0, 0.0)],
 //!     face_materials: &[0],
 //!     materials: &[Material::grey(0.2, 0.7, 0.0, 1.0)],
+//!     clusters: None,
 //! };
 //! let camera = Camera { eye: Vec3::new(0.0, 0.0, 3.0), ..Camera::default() };
 //! let lighting = Lighting {
@@ -73,6 +74,7 @@
 
 mod camera;
 mod clip;
+mod cluster;
 mod maps;
 mod raster;
 mod render;
@@ -83,6 +85,7 @@ use glam::Vec3;
 use illum_lighting::{Incidence, Material};
 
 pub use camera::Camera;
+pub use cluster::{CLUSTER_TRIANGLES, ClusterBounds};
 pub use maps::{MetalRough, metallic_roughness};
 pub use render::Renderer;
 pub use texture::{MAX_TEXTURE_SIZE, Texture, TextureError, WrapMode};
@@ -191,6 +194,13 @@ pub struct DrawMesh<'a> {
     pub face_materials: &'a [u32],
     /// The materials.
     pub materials: &'a [Material],
+    /// The bounds of each cluster of [`CLUSTER_TRIANGLES`] consecutive triangles
+    /// ([`ClusterBounds::of_triangles`] of these positions and triangles), or `None`. With
+    /// them, a frame that culls back faces passes over a cluster that faces away from the eye
+    /// without loading its corners (on a closed mesh, about half its triangles). Bounds of other
+    /// positions or triangles would pass over the wrong ones; a slice of the wrong length is an
+    /// error. Ignored for whole polygons.
+    pub clusters: Option<&'a [ClusterBounds]>,
 }
 
 /// The texturing and transparency of one [`DrawMesh`], for [`Renderer::render_textured`].

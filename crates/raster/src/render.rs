@@ -15,6 +15,7 @@ use rayon::prelude::*;
 
 use self::shade::{CACHE_WAYS, Pending, ShadeCache, resolve_tile, shade_tile};
 use crate::clip::{ClipVert, ScreenVert, Viewport};
+use crate::cluster::CLUSTER_TRIANGLES;
 use crate::raster::{
     FORWARD, GBUFFER, PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon,
     raster_triangle, raster_triangle_lazy,
@@ -930,6 +931,13 @@ fn validate_meshes(meshes: &[DrawMesh<'_>]) -> Result<usize, RasterError> {
                 source_face,
             } => {
                 len("source_face", triangles.len(), source_face.len())?;
+                if let Some(c) = mesh.clusters {
+                    len(
+                        "clusters",
+                        triangles.len().div_ceil(CLUSTER_TRIANGLES),
+                        c.len(),
+                    )?;
+                }
             }
             Primitives::Polygons { offsets, .. } => {
                 len("offsets", nf + 1, offsets.len())?;
@@ -1093,11 +1101,25 @@ fn setup_triangles(
         .map(|s| s.opacity)
         .filter(|o| o.iter().any(Option::is_some));
     let perspective = f.settings.interpolation == Interpolation::Perspective;
+    let clusters = mesh.clusters.filter(|_| cull);
+    let eye = f.shader.eye;
     let mut next = ch.start;
     while next < ch.end {
-        let t = next_candidate(triangles, source_face, verts, nf, cull, next, ch.end);
-        if t == ch.end {
-            break;
+        // The triangles to look at one by one: the rest of the chunk, or of the cluster, when
+        // the cluster does not face away from the eye as a whole.
+        let mut run_end = ch.end;
+        if let Some(clusters) = clusters {
+            let k = next / CLUSTER_TRIANGLES;
+            run_end = ((k + 1) * CLUSTER_TRIANGLES).min(ch.end);
+            if clusters[k].faces_away_from(eye) {
+                next = run_end;
+                continue;
+            }
+        }
+        let t = next_candidate(triangles, source_face, verts, nf, cull, next, run_end);
+        if t == run_end {
+            next = run_end;
+            continue;
         }
         next = t + 1;
         let tri = triangles[t];

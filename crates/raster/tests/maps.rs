@@ -54,6 +54,7 @@ impl Quad {
             face_centroids: &[Vec3::ZERO],
             face_materials: &[0],
             materials: &self.material,
+            clusters: None,
         }
     }
 }

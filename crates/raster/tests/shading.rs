@@ -613,6 +613,7 @@ fn errors_name_the_problem() {
     let bad_material = [Material::grey(-0.1, 0.5, 0.0, 1.0)];
     let mesh = DrawMesh {
         materials: &bad_material,
+        clusters: None,
         ..geo.mesh()
     };
     assert!(matches!(

@@ -12,8 +12,8 @@ use illum_lighting::Incidence;
 use illum_lighting::{Light, Lighting, Material};
 use illum_mesh::{Aabb, LoadOptions, Mesh, Model, ModelMaterial, shapes};
 use illum_raster::{
-    Camera, DrawMesh, Framebuffer, MetalRough, Primitives, Renderer, Settings, Surface, Texture,
-    Visibility,
+    Camera, ClusterBounds, DrawMesh, Framebuffer, MetalRough, Primitives, Renderer, Settings,
+    Surface, Texture, Visibility,
 };
 use illum_trace::{Normalization, PathCamera, PathScene, PathSettings, ShadowTester, TriangleBvh};
 
@@ -46,6 +46,9 @@ struct Object {
     face_centroids: Vec<Vec3>,
     face_materials: Vec<u32>,
     materials: Vec<Material>,
+    /// The bounds of the triangles' clusters, for culling back faces a cluster at a time
+    /// (empty for `polygons = "scanline"`).
+    clusters: Vec<ClusterBounds>,
     /// Texture coordinates (glTF's convention: v down the image), when the mesh has them.
     uvs: Option<Vec<Vec2>>,
     /// Diffuse texture per material.
@@ -91,6 +94,7 @@ impl Object {
             face_centroids: &self.face_centroids,
             face_materials: &self.face_materials,
             materials: &self.materials,
+            clusters: (!self.scanline).then_some(&self.clusters[..]),
         }
     }
 }
@@ -525,7 +529,13 @@ fn prepare_object(
         .chain(&emissive_textures)
         .any(Option::is_some)
         || metal_rough.iter().any(Option::is_some);
+    let clusters = if scanline {
+        Vec::new()
+    } else {
+        ClusterBounds::of_triangles(&mesh.positions, &triangles)
+    };
     let object = Object {
+        clusters,
         triangle_count,
         polygon_count,
         uvs: if textured { mesh.uvs.take() } else { None },

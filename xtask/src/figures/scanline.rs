@@ -75,6 +75,7 @@ impl Attribute {
             face_centroids: &face_centroids,
             face_materials: &face_materials,
             materials: &materials,
+            clusters: None,
         };
         let lighting = Lighting {
             ambient: Vec3::ONE,

@@ -105,6 +105,7 @@ impl Geo {
             face_centroids: &self.face_centroids,
             face_materials: &self.face_materials,
             materials: &self.materials,
+            clusters: None,
         }
     }
 }
