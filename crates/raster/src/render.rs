@@ -30,8 +30,10 @@ use crate::{
 const CLIPPED_BIT: u32 = 1 << 31;
 /// Vertices per parallel job in the vertex stage.
 const VERTEX_CHUNK: usize = 4096;
-/// Default tile size in pixels at one sample per pixel.
-const DEFAULT_TILE: u32 = 64;
+/// Default tile size in samples, width and height: 4096 samples, as 64 x 64, but rows twice
+/// as long (fewer row starts in both passes, and 2 KB streamed out a row): 2 to 4 % faster
+/// than 64 x 64 on the benchmark frames, and as fast as 256 x 16 or 256 x 32.
+const DEFAULT_TILE: (u32, u32) = (128, 32);
 /// Largest shaded value per channel: `f32::MAX / 1024`, so that the sum of the at most
 /// `16 x 16` samples of a pixel (plus the background) stays finite. Found by fuzzing: a huge,
 /// unnormalized face normal gave 1e38 per sample and an infinite pixel.
@@ -254,7 +256,7 @@ impl Renderer {
     }
 
     /// Sets the tile size in pixels (the width is rounded up to a multiple of 8, both at
-    /// least 8 and 1). By default tiles hold about 64 x 64 samples.
+    /// least 8 and 1). By default tiles hold about 128 x 32 samples.
     pub fn set_tile_size(&mut self, width: u32, height: u32) {
         self.tile_px = Some((width.max(1).div_ceil(8) * 8, height.max(1)));
     }
@@ -812,8 +814,8 @@ impl Renderer {
             });
         }
         let (tw_px, th_px) = self.tile_px.unwrap_or_else(|| {
-            let side = (DEFAULT_TILE / s).max(1);
-            (side.div_ceil(8) * 8, side)
+            let (w, h) = ((DEFAULT_TILE.0 / s).max(1), (DEFAULT_TILE.1 / s).max(1));
+            (w.div_ceil(8) * 8, h)
         });
         let (ws, hs) = ((w * s) as i32, (h * s) as i32);
         let (tw, th) = ((tw_px * s) as i32, (th_px * s) as i32);
