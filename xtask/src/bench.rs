@@ -1,8 +1,10 @@
-//! `cargo xtask bench [--sweep] [--frames N]`: frame times from the release `illum bench`.
+//! `cargo xtask bench [--sweep] [--frames N] [--rounds R]`: frame times from the release
+//! `illum bench`.
 //!
 //! Both the table of `scenes/bench/*.toml` and the scaling sweep ([`sweep`]) run the same
 //! [`Illum::run`], which starts `illum bench` once and parses its output line
-//! ([`Measurement::parse`]).
+//! ([`Measurement::parse`]); with `--rounds R` each point is the run of lowest median of `R`
+//! ([`Illum::quietest`]), for a shared machine whose neighbours disturb a run now and then.
 
 mod plot;
 mod sweep;
@@ -22,9 +24,10 @@ const THREADS: [u32; 2] = [1, 2];
 
 /// `cargo xtask bench` with its arguments (after `bench`).
 pub fn main(args: &[String]) -> Result<(), String> {
-    let usage = "usage: cargo xtask bench [--sweep] [--frames N]";
+    let usage = "usage: cargo xtask bench [--sweep] [--frames N] [--rounds R]";
     let mut sweep = false;
     let mut frames = None;
+    let mut rounds = 1;
     let mut rest = args.iter();
     while let Some(arg) = rest.next() {
         match arg.as_str() {
@@ -38,10 +41,18 @@ pub fn main(args: &[String]) -> Result<(), String> {
                         .ok_or_else(|| format!("--frames {n:?}: expected a positive number"))?,
                 );
             }
+            "--rounds" => {
+                let n = rest.next().ok_or_else(|| usage.to_owned())?;
+                rounds = n
+                    .parse::<u32>()
+                    .ok()
+                    .filter(|&n| n > 0)
+                    .ok_or_else(|| format!("--rounds {n:?}: expected a positive number"))?;
+            }
             other => return Err(format!("unknown argument {other:?}; {usage}")),
         }
     }
-    let illum = Illum::build()?;
+    let illum = Illum::build()?.with_rounds(rounds);
     if sweep {
         sweep::run(&illum, frames.unwrap_or(SWEEP_FRAMES))
     } else {
@@ -100,6 +111,8 @@ fn field<T: std::str::FromStr>(line: &str, key: &str) -> Result<T, String> {
 /// The release `illum` binary.
 pub struct Illum {
     exe: PathBuf,
+    /// Runs per point; [`Illum::run`] keeps the one of lowest median.
+    rounds: u32,
 }
 
 impl Illum {
@@ -117,12 +130,45 @@ impl Illum {
         }
         Ok(Self {
             exe: root.join("target").join("release").join("illum"),
+            rounds: 1,
         })
     }
 
-    /// Runs `illum bench SCENE --frames N --threads T [--width W --height H]` and parses its
-    /// output.
-    pub fn run(
+    /// Each [`Illum::run`] starts `illum bench` `rounds` times and keeps the run of lowest
+    /// median.
+    #[must_use]
+    pub fn with_rounds(self, rounds: u32) -> Self {
+        Self {
+            rounds: rounds.max(1),
+            ..self
+        }
+    }
+
+    /// Runs per point.
+    pub fn rounds(&self) -> u32 {
+        self.rounds
+    }
+
+    /// Each job's quietest of [`Illum::rounds`] runs of `illum bench SCENE --frames N
+    /// --threads T [--width W --height H]` (the one of lowest median), in the jobs' order. The
+    /// rounds go through all the jobs in turn, so that a burst of load from the machine's
+    /// neighbours does not hit every run of one job.
+    pub fn run_all(&self, jobs: &[Job], frames: u32) -> Result<Vec<Measurement>, String> {
+        let mut runs = vec![Vec::new(); jobs.len()];
+        for _ in 0..self.rounds {
+            for (job, r) in jobs.iter().zip(&mut runs) {
+                r.push(self.run_once(&job.scene, frames, job.threads, job.size)?);
+            }
+        }
+        Ok(runs
+            .iter()
+            .map(|r| quietest(r).expect("at least one round"))
+            .collect())
+    }
+
+    /// One `illum bench SCENE --frames N --threads T [--width W --height H]`, its output
+    /// parsed.
+    fn run_once(
         &self,
         scene: &Path,
         frames: u32,
@@ -153,6 +199,41 @@ impl Illum {
         Measurement::parse(&String::from_utf8_lossy(&out.stdout))
             .map_err(|e| format!("{}: {e}", scene.display()))
     }
+}
+
+/// One point to time: a scene, a thread count and an image size other than the scene's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Job {
+    scene: PathBuf,
+    threads: u32,
+    size: Option<(u32, u32)>,
+}
+
+impl Job {
+    pub fn new(scene: PathBuf, threads: u32, size: Option<(u32, u32)>) -> Self {
+        Self {
+            scene,
+            threads,
+            size,
+        }
+    }
+}
+
+/// How each point was chosen, for the printed header and the plot's caption.
+pub fn rounds_text(rounds: u32) -> String {
+    if rounds == 1 {
+        "one run a point".to_owned()
+    } else {
+        format!("the lowest median of {rounds} runs a point")
+    }
+}
+
+/// The run of lowest median: on a shared machine a run is only ever slowed down by its
+/// neighbours, never sped up.
+fn quietest(runs: &[Measurement]) -> Option<Measurement> {
+    runs.iter()
+        .copied()
+        .min_by(|a, b| a.median_ms.total_cmp(&b.median_ms))
 }
 
 /// What the figures can be trusted with: the core count and the load average of a shared
@@ -212,15 +293,24 @@ fn table(illum: &Illum, frames: u32) -> Result<(), String> {
         .map(|p| scene_name(p).len())
         .max()
         .unwrap_or(5);
-    println!("{frames} frames per run; {}", Machine::now());
+    println!(
+        "{frames} frames per run, {}; {}",
+        rounds_text(illum.rounds()),
+        Machine::now()
+    );
     println!(
         "{:<width$}  {:>7}  {:>10}  {:>10}  {:>10}  {:>10}  {:>9}",
         "scene", "threads", "triangles", "pixels", "median ms", "min ms", "speed-up"
     );
+    let jobs: Vec<Job> = scenes
+        .iter()
+        .flat_map(|p| THREADS.map(|t| Job::new(p.clone(), t, None)))
+        .collect();
+    let mut results = illum.run_all(&jobs, frames)?.into_iter();
     for path in &scenes {
         let mut one_thread = f64::NAN;
         for threads in THREADS {
-            let m = illum.run(path, frames, threads, None)?;
+            let m = results.next().expect("one result a job");
             if threads == 1 {
                 one_thread = m.median_ms;
             }
@@ -244,6 +334,26 @@ mod tests {
 
     const LINE: &str =
         "frames=5 median_ms=110.250 min_ms=108.5 max_ms=131.000 triangles=998000 pixels=2073600";
+
+    #[test]
+    fn the_quietest_run_has_the_lowest_median() {
+        let m = Measurement::parse(LINE).unwrap();
+        let runs = [
+            m,
+            Measurement {
+                median_ms: 95.5,
+                min_ms: 120.0,
+                ..m
+            },
+            Measurement {
+                median_ms: 140.0,
+                min_ms: 90.0,
+                ..m
+            },
+        ];
+        assert_eq!(quietest(&runs), Some(runs[1]));
+        assert_eq!(quietest(&[]), None);
+    }
 
     #[test]
     fn parses_the_bench_line() {

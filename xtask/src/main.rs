@@ -3,8 +3,10 @@
 //! ```text
 //! cargo xtask render [SCENE...]    render scenes/*.toml (or the named ones) into target/renders/
 //! cargo xtask golden [--bless]     check (or remake) the golden images in tests/golden/
-//! cargo xtask bench [--frames N]   time scenes/bench/*.toml with `illum bench`, 1 and 2 threads
-//! cargo xtask bench --sweep [--frames N]
+//! cargo xtask bench [--frames N] [--rounds R]
+//!                                  time scenes/bench/*.toml with `illum bench`, 1 and 2 threads
+//!                                  (each the run of lowest median of R, default 1)
+//! cargo xtask bench --sweep [--frames N] [--rounds R]
 //!                                  cost against triangles and pixels: two tables and
 //!                                  docs/images/perf-scaling.png
 //! cargo xtask figures [--check]    render (or check) the lecture's figures in docs/images/
@@ -26,7 +28,7 @@ use illum_tests::{
 };
 
 const USAGE: &str = "usage: cargo xtask render [SCENE...] | cargo xtask golden [--bless] | \
-cargo xtask bench [--sweep] [--frames N] | cargo xtask figures [--check]";
+cargo xtask bench [--sweep] [--frames N] [--rounds R] | cargo xtask figures [--check]";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -8,7 +8,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 use illum_tests::workspace_root;
 
 use super::plot::{self, Chart, Series, Style};
-use super::{Illum, Machine, Measurement, THREADS, speedup};
+use super::{Illum, Job, Machine, Measurement, THREADS, speedup};
 
 /// Sphere subdivisions of the triangle sweep: about 10k to 4M triangles.
 pub const SEGMENTS: [u32; 7] = [100, 200, 400, 700, 1000, 1400, 2000];
@@ -197,7 +197,29 @@ pub fn run(illum: &Illum, frames: u32) -> Result<(), String> {
     let scratch = root.join("target").join("bench-sweep");
     std::fs::create_dir_all(&scratch).map_err(|e| format!("{}: {e}", scratch.display()))?;
     let start = Machine::now();
-    println!("{frames} frames per run; {start}");
+    println!(
+        "{frames} frames per run, {}; {start}",
+        super::rounds_text(illum.rounds())
+    );
+
+    // Every point first, then timed in rounds that go through all of them.
+    let mut jobs = Vec::new();
+    let mut triangle_scenes = Vec::new();
+    for segments in SEGMENTS {
+        let text = with_segments(&template, segments)
+            .map_err(|e| format!("{}: {e}", template_path.display()))?;
+        let path: PathBuf = scratch.join(format!("sphere-{segments:04}-phong.toml"));
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        jobs.extend(THREADS.map(|t| Job::new(path.clone(), t, None)));
+        triangle_scenes.push(segments);
+    }
+    for (scene, _) in PIXEL_SCENES {
+        for size in SIZES {
+            jobs.extend(THREADS.map(|t| Job::new(bench_dir.join(scene), t, Some(size))));
+        }
+    }
+    let mut results = illum.run_all(&jobs, frames)?.into_iter();
+    let mut next = || results.next().expect("one result a job");
 
     println!("\ntriangles: scenes/bench/{TRIANGLE_SCENE} with `segments` changed, 1920x1080 Phong");
     println!(
@@ -205,14 +227,10 @@ pub fn run(illum: &Illum, frames: u32) -> Result<(), String> {
         "segments", "triangles", "threads", "median ms", "min ms", "speed-up"
     );
     let mut triangle_rows = Vec::new();
-    for segments in SEGMENTS {
-        let text = with_segments(&template, segments)
-            .map_err(|e| format!("{}: {e}", template_path.display()))?;
-        let path: PathBuf = scratch.join(format!("sphere-{segments:04}-phong.toml"));
-        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    for segments in triangle_scenes {
         let mut one_thread = f64::NAN;
         for threads in THREADS {
-            let m = illum.run(&path, frames, threads, None)?;
+            let m = next();
             if threads == 1 {
                 one_thread = m.median_ms;
             }
@@ -236,12 +254,11 @@ pub fn run(illum: &Illum, frames: u32) -> Result<(), String> {
     );
     let mut pixel_series = Vec::new();
     for (scene, label) in PIXEL_SCENES {
-        let path = bench_dir.join(scene);
         let mut rows = Vec::new();
         for (w, h) in SIZES {
             let mut one_thread = f64::NAN;
             for threads in THREADS {
-                let m = illum.run(&path, frames, threads, Some((w, h)))?;
+                let m = next();
                 if threads == 1 {
                     one_thread = m.median_ms;
                 }
@@ -313,8 +330,9 @@ pub fn run(illum: &Illum, frames: u32) -> Result<(), String> {
         }
     }
     let caption = format!(
-        "illum bench, median of {frames} frames per point; {} cores, shared; load average {} at \
-         the start, {} at the end; {}",
+        "illum bench, median of {frames} frames, {}; {} cores, shared; load average {} at the \
+         start, {} at the end; {}",
+        super::rounds_text(illum.rounds()),
         start.cores,
         start.load,
         end.load,
