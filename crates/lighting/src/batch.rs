@@ -15,6 +15,9 @@
 //! chosen at run time when the CPU has AVX (x86-64 only; the crate's one `unsafe` call, after
 //! `is_x86_feature_detected!`), and two SSE registers otherwise. Both perform the same IEEE
 //! operations, so they give the same bits (`tests/batch.rs` checks it on hostile inputs).
+//! [`Lighting::shade_batches`] with one point light without falloff, the usual scene, runs a
+//! second body (`NearLight::shade`): the same operations on the same values, with what
+//! depends on the light and the material's exponent worked out once for all the batches.
 //!
 //! # Precision of the powers
 //! As in the scalar model: `x^n` with an integer exponent `0 <= n <= 1024` is computed by

@@ -285,6 +285,45 @@ fn one_material_in_every_lane_is_the_uniform_batch() {
     assert!(each[0][0] > each[0][4], "{each:?}");
 }
 
+/// Eight points `(p, n, tint)` and their material.
+type Batch = (Vec<(Vec3, Vec3, Vec3)>, Material);
+
+/// `Lighting::shade_batches` on `batches` (each eight points and a material) equals
+/// `shade_batch` on each, to the bit, and writes nothing past their outputs.
+fn one_call_is_one_by_one(
+    lighting: &Lighting,
+    batches: &[Batch],
+    eye: Vec3,
+) -> Result<(), TestCaseError> {
+    let items: Vec<(Material, PointBatch)> = batches
+        .iter()
+        .map(|(pts, m)| {
+            let mut batch = PointBatch::default();
+            for (i, (p, nrm, t)) in pts.iter().enumerate() {
+                batch.set(i, *p, *nrm, *t);
+            }
+            (*m, batch)
+        })
+        .collect();
+    let untouched = [[7.0f32; LANES]; 3];
+    let mut out = vec![untouched; items.len() + 1];
+    lighting.shade_batches(eye, &items, |(m, b)| (m, b), &mut out);
+    for (k, (m, b)) in items.iter().enumerate() {
+        let one = lighting.shade_batch(m, b, eye);
+        for c in 0..3 {
+            prop_assert_eq!(
+                out[k][c].map(f32::to_bits),
+                one[c].map(f32::to_bits),
+                "batch {} channel {}",
+                k,
+                c
+            );
+        }
+    }
+    prop_assert_eq!(out[items.len()], untouched);
+    Ok(())
+}
+
 proptest! {
     /// Many batches in one call, each with its own material, are the batches one by one to the
     /// bit (hostile inputs included), and nothing past the batches' outputs is written.
@@ -298,27 +337,7 @@ proptest! {
         blinn in any::<bool>(),
         eye in any_v3(),
     ) {
-        let lighting = three_lights(light, 2.5, blinn);
-        let items: Vec<(Material, PointBatch)> = batches
-            .iter()
-            .map(|(pts, m)| {
-                let mut batch = PointBatch::default();
-                for (i, (p, nrm, t)) in pts.iter().enumerate() {
-                    batch.set(i, *p, *nrm, *t);
-                }
-                (*m, batch)
-            })
-            .collect();
-        let untouched = [[7.0f32; LANES]; 3];
-        let mut out = vec![untouched; items.len() + 1];
-        lighting.shade_batches(eye, &items, |(m, b)| (m, b), &mut out);
-        for (k, (m, b)) in items.iter().enumerate() {
-            let one = lighting.shade_batch(m, b, eye);
-            for c in 0..3 {
-                prop_assert_eq!(out[k][c].map(f32::to_bits), one[c].map(f32::to_bits), "batch {} channel {}", k, c);
-            }
-        }
-        prop_assert_eq!(out[items.len()], untouched);
+        one_call_is_one_by_one(&three_lights(light, 2.5, blinn), &batches, eye)?;
     }
 
     /// A scene's one light, of each kind (a point light without falloff takes a path of its
@@ -346,23 +365,6 @@ proptest! {
             lights: vec![one],
             ..three_lights(light, 2.5, blinn)
         };
-        let items: Vec<(Material, PointBatch)> = batches
-            .iter()
-            .map(|(pts, m)| {
-                let mut batch = PointBatch::default();
-                for (i, (p, nrm, t)) in pts.iter().enumerate() {
-                    batch.set(i, *p, *nrm, *t);
-                }
-                (*m, batch)
-            })
-            .collect();
-        let mut out = vec![[[7.0f32; LANES]; 3]; items.len()];
-        lighting.shade_batches(eye, &items, |(m, b)| (m, b), &mut out);
-        for (k, (m, b)) in items.iter().enumerate() {
-            let one = lighting.shade_batch(m, b, eye);
-            for c in 0..3 {
-                prop_assert_eq!(out[k][c].map(f32::to_bits), one[c].map(f32::to_bits), "batch {} channel {}", k, c);
-            }
-        }
+        one_call_is_one_by_one(&lighting, &batches, eye)?;
     }
 }

@@ -1,16 +1,4 @@
-//! Back faces culled a cluster at a time: the bounds of each run of [`CLUSTER_TRIANGLES`]
-//! consecutive triangles, so that the setup passes over a run whose every triangle faces away
-//! from the eye without loading its corners.
-//!
-//! A cluster's bounds are a sphere around its corners (centre `c`, radius `r`) and a cone
-//! around its triangles' unit normals (axis `a`, half-angle `t < 90°`). Every triangle of the
-//! cluster faces away from an eye `e` when, for every point `p` of the sphere and normal `n`
-//! of the cone, `n.(p - e) > 0`. With `d = c - e`, `n.(p - e) >= |d| cos(f + t) - r` where
-//! `f` is the angle between `a` and `d`, and `|d| cos(f + t) = (a.d) cos t - |a x d| sin t`.
-//! The test asks a margin on top, `(a.d) cos t - |a x d| sin t - r > m (|d| + r)` with
-//! `m = sin 3°` ([`MARGIN`]), so that every triangle's plane is seen at 3° or more, well clear
-//! of the rounding of the test and of the corners' projection: a triangle whose snapped
-//! corners (1/256 of a pixel) would turn it to face the eye must be under about half a pixel.
+//! Back faces culled a cluster at a time ([`ClusterBounds`]).
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -21,7 +9,20 @@ pub const CLUSTER_TRIANGLES: usize = 64;
 /// `sin 3°`: how far from edge-on every triangle of a cluster must be seen to be passed over.
 const MARGIN: f32 = 0.052;
 
-/// The bounds of one cluster of a mesh's triangles (see the [module](self)).
+/// Back faces culled a cluster at a time: the bounds of each run of [`CLUSTER_TRIANGLES`]
+/// consecutive triangles, so that the setup passes over a run whose every triangle faces away
+/// from the eye without loading its corners.
+///
+/// A cluster's bounds are a sphere around its corners (centre `c`, radius `r`) and a cone
+/// around its triangles' unit normals (axis `a`, half-angle `t < 90°`). Every triangle of the
+/// cluster faces away from an eye `e` when, for every point `p` of the sphere and normal `n`
+/// of the cone, `n.(p - e) > 0`. With `d = c - e`, `n.(p - e) >= |d| cos(f + t) - r` where
+/// `f` is the angle between `a` and `d`, and `|d| cos(f + t) = (a.d) cos t - |a x d| sin t`.
+/// The test asks a margin on top, `(a.d) cos t - |a x d| sin t - r > m (|d| + r)` with
+/// `m = sin 3°`, so that every triangle's plane is seen at 3° or more, well clear
+/// of the rounding of the test and of the corners' projection: a triangle whose snapped
+/// corners (1/256 of a sample) would turn it to face the eye must be under about half a sample
+/// across.
 ///
 /// ```
 /// use glam::Vec3;
@@ -100,7 +101,7 @@ impl ClusterBounds {
     }
 
     /// Whether every triangle of the cluster faces away from `eye`, each seen at 3° or more
-    /// from edge-on (see the [module](self)); `false` when that is not certain.
+    /// from edge-on (the test above); `false` when that is not certain.
     #[must_use]
     pub fn faces_away_from(&self, eye: Vec3) -> bool {
         let d = self.center - eye;

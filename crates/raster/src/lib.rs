@@ -8,8 +8,9 @@
 //! 1. **Geometry** (rayon over vertex chunks): each vertex is transformed once, `clip = VP p`,
 //!    divided by `w` and snapped to a sub-sample fixed-point grid (8 fractional bits); in
 //!    Gouraud mode each vertex is also lit once.
-//! 2. **Setup and binning** (rayon over triangle chunks): back faces and zero-area triangles are
-//!    culled, triangles that cross the near or far plane (or leave the integer guard band) are
+//! 2. **Setup and binning** (rayon over triangle chunks): clusters of [`CLUSTER_TRIANGLES`]
+//!    triangles that face away from the eye as a whole are passed over ([`ClusterBounds`], when
+//!    the mesh has them), back faces and zero-area triangles are culled, triangles that cross the near or far plane (or leave the integer guard band) are
 //!    clipped in homogeneous space (Sutherland-Hodgman) and each triangle index is appended to
 //!    the screen tiles its bounding box touches, in submission order.
 //! 3. **Visibility** (rayon over bands of tiles, each tile's buffers in cache): within a tile,
