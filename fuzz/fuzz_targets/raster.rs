@@ -5,7 +5,9 @@
 
 use glam::Vec3;
 use illum_lighting::{Light, Lighting, Material};
-use illum_raster::{Camera, DrawMesh, Interpolation, Primitives, Renderer, Settings, ShadingMode};
+use illum_raster::{
+    Camera, ClusterBounds, DrawMesh, Interpolation, Primitives, Renderer, Settings, ShadingMode,
+};
 use libfuzzer_sys::fuzz_target;
 
 struct Bytes<'a>(&'a [u8]);
@@ -123,15 +125,28 @@ fuzz_target!(|data: &[u8]| {
         ],
         ..Lighting::default()
     };
+    // Triangles render again with their clusters' bounds (culling a cluster at a time).
+    let clusters = match mesh.primitives {
+        Primitives::Triangles { triangles, .. } => {
+            ClusterBounds::of_triangles(&positions, triangles)
+        }
+        Primitives::Polygons { .. } => Vec::new(),
+    };
+    let with_clusters = DrawMesh {
+        clusters: Some(&clusters),
+        ..mesh
+    };
     let mut renderer = Renderer::new();
-    if let Ok(frame) = renderer.render(&camera, &lighting, &[mesh], &settings) {
-        assert_eq!(
-            frame.pixels().len(),
-            (settings.width * settings.height) as usize
-        );
-        for p in frame.pixels() {
-            assert!(p.iter().all(|v| v.is_finite()), "pixel {p:?}");
-            assert!((0.0..=1.0).contains(&p[3]), "coverage {}", p[3]);
+    for mesh in [mesh, with_clusters] {
+        if let Ok(frame) = renderer.render(&camera, &lighting, &[mesh], &settings) {
+            assert_eq!(
+                frame.pixels().len(),
+                (settings.width * settings.height) as usize
+            );
+            for p in frame.pixels() {
+                assert!(p.iter().all(|v| v.is_finite()), "pixel {p:?}");
+                assert!((0.0..=1.0).contains(&p[3]), "coverage {}", p[3]);
+            }
         }
     }
 });
