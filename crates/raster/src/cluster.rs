@@ -20,9 +20,11 @@ const MARGIN: f32 = 0.052;
 /// `f` is the angle between `a` and `d`, and `|d| cos(f + t) = (a.d) cos t - |a x d| sin t`.
 /// The test asks a margin on top, `(a.d) cos t - |a x d| sin t - r > m (|d| + r)` with
 /// `m = sin 3°`, so that every triangle's plane is seen at 3° or more, well clear
-/// of the rounding of the test and of the corners' projection: a triangle whose snapped
-/// corners (1/256 of a sample) would turn it to face the eye must be under about half a sample
-/// across.
+/// of the rounding of the test and of the corners' projection: a triangle that the snap of its
+/// corners (1/256 of a sample) would turn to face the eye must be under about half a sample
+/// across. (The `f32` transform rounds relative to the coordinates, so geometry far from the
+/// origin compared with its distance from the eye can turn larger triangles round; the exact
+/// test would then draw a back face by rounding, which the cluster leaves out.)
 ///
 /// ```
 /// use glam::Vec3;
