@@ -32,7 +32,8 @@ const CLIPPED_BIT: u32 = 1 << 31;
 const VERTEX_CHUNK: usize = 4096;
 /// Default tile size in samples, width and height: 4096 samples, as 64 x 64, but rows twice
 /// as long (fewer row starts in both passes, and 2 KB streamed out a row): 2 to 4 % faster
-/// than 64 x 64 on the benchmark frames, and as fast as 256 x 16 or 256 x 32.
+/// than 64 x 64 on the 1080p benchmark frames (the 1M sphere at 4K, whose triangles straddle
+/// a tile row more often, 1 to 3 % slower), and as fast as 256 x 16 or 256 x 32.
 const DEFAULT_TILE: (u32, u32) = (128, 32);
 /// Largest shaded value per channel: `f32::MAX / 1024`, so that the sum of the at most
 /// `16 x 16` samples of a pixel (plus the background) stays finite. Found by fuzzing: a huge,
