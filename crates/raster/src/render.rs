@@ -622,11 +622,15 @@ impl Renderer {
                             let mut pending = Pending::default();
                             let len = out.len();
                             let mut put = |k: u32, c: Vec3| out[k as usize] = c;
-                            for i in 0..len {
+                            // The chunk's flags as one slice: the scan over the unused
+                            // vertices (three in four of a 1M sphere's) is a load and a test.
+                            let flags = &used[info.vert_base + base..][..len];
+                            for (i, _) in flags
+                                .iter()
+                                .enumerate()
+                                .filter(|(_, u)| u.load(Ordering::Relaxed) != 0)
+                            {
                                 let v = base + i;
-                                if used[info.vert_base + v].load(Ordering::Relaxed) == 0 {
-                                    continue;
-                                }
                                 let col = mesh.colors.map_or(Vec3::ONE, |c| c[v]);
                                 let (p, n) = (mesh.positions[v], mesh.normals[v]);
                                 if !batch {
