@@ -1,10 +1,11 @@
 //! `cargo xtask bench [--sweep] [--frames N] [--rounds R]`: frame times from the release
 //! `illum bench`.
 //!
-//! Both the table of `scenes/bench/*.toml` and the scaling sweep ([`sweep`]) run the same
-//! [`Illum::run`], which starts `illum bench` once and parses its output line
-//! ([`Measurement::parse`]); with `--rounds R` each point is the run of lowest median of `R`
-//! ([`Illum::quietest`]), for a shared machine whose neighbours disturb a run now and then.
+//! Both the table of `scenes/bench/*.toml` and the scaling sweep ([`sweep`]) time their points
+//! with the same [`Illum::run_all`], which starts `illum bench` once a point and parses its
+//! output line ([`Measurement::parse`]); with `--rounds R` it goes through the points `R`
+//! times and keeps each point's run of lowest median ([`quietest`]), for a shared machine
+//! whose neighbours disturb a run now and then.
 
 mod plot;
 mod sweep;
@@ -111,7 +112,7 @@ fn field<T: std::str::FromStr>(line: &str, key: &str) -> Result<T, String> {
 /// The release `illum` binary.
 pub struct Illum {
     exe: PathBuf,
-    /// Runs per point; [`Illum::run`] keeps the one of lowest median.
+    /// Runs per point; [`Illum::run_all`] keeps the one of lowest median.
     rounds: u32,
 }
 
@@ -134,8 +135,8 @@ impl Illum {
         })
     }
 
-    /// Each [`Illum::run`] starts `illum bench` `rounds` times and keeps the run of lowest
-    /// median.
+    /// [`Illum::run_all`] starts `illum bench` `rounds` times a point and keeps the run of
+    /// lowest median.
     #[must_use]
     pub fn with_rounds(self, rounds: u32) -> Self {
         Self {

@@ -741,7 +741,7 @@ impl<W: Wide> Surface<W> {
                 attenuation,
                 ..
             } => {
-                let (l, d, live) = towards(position, *p);
+                let (l, d, mut live) = towards(position, *p);
                 // att = 1 / (d^p + K); d^0 = 1 for every d, as in libm's powf, so that p = 0
                 // gives one factor for every lane (the same IEEE division, done once).
                 let mut factor = if attenuation.p == 0.0 {
@@ -749,7 +749,6 @@ impl<W: Wide> Surface<W> {
                 } else {
                     W::splat(1.0) / (pow8(d, attenuation.p) + W::splat(attenuation.k))
                 };
-                let mut live = live;
                 if let Light::Spot {
                     direction,
                     cos_cutoff,

@@ -10,9 +10,10 @@
 //!    Gouraud mode each vertex is also lit once.
 //! 2. **Setup and binning** (rayon over triangle chunks): clusters of [`CLUSTER_TRIANGLES`]
 //!    triangles that face away from the eye as a whole are passed over ([`ClusterBounds`], when
-//!    the mesh has them), back faces and zero-area triangles are culled, triangles that cross the near or far plane (or leave the integer guard band) are
-//!    clipped in homogeneous space (Sutherland-Hodgman) and each triangle index is appended to
-//!    the screen tiles its bounding box touches, in submission order.
+//!    the mesh has them), back faces and zero-area triangles are culled, triangles that cross
+//!    the near or far plane (or leave the integer guard band) are clipped in homogeneous space
+//!    (Sutherland-Hodgman) and each triangle index is appended to the screen tiles its
+//!    bounding box touches, in submission order.
 //! 3. **Visibility** (rayon over bands of tiles, each tile's buffers in cache): within a tile,
 //!    the scanline algorithm: for each sample row the exact integer span `[Q, R)` from the
 //!    edges, then one vector add per sample for depth and the interpolation weights (small
@@ -198,7 +199,8 @@ pub struct DrawMesh<'a> {
     /// The bounds of each cluster of [`CLUSTER_TRIANGLES`] consecutive triangles
     /// ([`ClusterBounds::of_triangles`] of these positions and triangles), or `None`. With
     /// them, a frame that culls back faces passes over a cluster that faces away from the eye
-    /// without loading its corners (on a closed mesh, about half its triangles). Bounds of other
+    /// without loading its corners (on a closed mesh seen from outside, half its triangles or
+    /// more). Bounds of other
     /// positions or triangles would pass over the wrong ones; a slice of the wrong length is an
     /// error. Ignored for whole polygons.
     pub clusters: Option<&'a [ClusterBounds]>,

@@ -1111,16 +1111,19 @@ fn setup_triangles(
     let clusters = mesh.clusters.filter(|_| cull);
     let eye = f.shader.eye;
     let mut next = ch.start;
+    // The end of the triangles to look at one by one: the rest of the chunk, or of a cluster
+    // that does not face away from the eye as a whole (tested once, when `next` enters it).
+    let mut run_end = ch.start;
     while next < ch.end {
-        // The triangles to look at one by one: the rest of the chunk, or of the cluster, when
-        // the cluster does not face away from the eye as a whole.
-        let mut run_end = ch.end;
-        if let Some(clusters) = clusters {
-            let k = next / CLUSTER_TRIANGLES;
-            run_end = ((k + 1) * CLUSTER_TRIANGLES).min(ch.end);
-            if clusters[k].faces_away_from(eye) {
-                next = run_end;
-                continue;
+        if next >= run_end {
+            run_end = ch.end;
+            if let Some(clusters) = clusters {
+                let k = next / CLUSTER_TRIANGLES;
+                run_end = ((k + 1) * CLUSTER_TRIANGLES).min(ch.end);
+                if clusters[k].faces_away_from(eye) {
+                    next = run_end;
+                    continue;
+                }
             }
         }
         let t = next_candidate(triangles, source_face, verts, nf, cull, next, run_end);
