@@ -1,10 +1,16 @@
 //! Back faces culled a cluster at a time ([`ClusterBounds`]).
 
+use std::sync::atomic::{AtomicU8, Ordering};
+
 use glam::Vec3;
 use rayon::prelude::*;
 
 /// Triangles per cluster: the clusters of a mesh are triangles `64 k .. 64 (k + 1)`.
 pub const CLUSTER_TRIANGLES: usize = 64;
+
+/// Vertices per block of the vertex stage: with clusters, a frame transforms only the blocks
+/// `VERTEX_BLOCK k .. VERTEX_BLOCK (k + 1)` that a cluster it may draw uses.
+pub(crate) const VERTEX_BLOCK: usize = 64;
 
 /// `sin 3°`: how far from edge-on every triangle of a cluster must be seen to be passed over.
 const MARGIN: f32 = 0.052;
@@ -45,6 +51,10 @@ pub struct ClusterBounds {
     axis: Vec3,
     cos_half: f32,
     sin_half: f32,
+    /// The vertex blocks of its corners as bits from block `first_block` (bit `b` for block
+    /// `first_block + b`), or `0` when they span more than 64 blocks.
+    first_block: u32,
+    blocks: u64,
 }
 
 impl ClusterBounds {
@@ -56,6 +66,8 @@ impl ClusterBounds {
         axis: Vec3::ZERO,
         cos_half: -1.0,
         sin_half: 0.0,
+        first_block: 0,
+        blocks: 0,
     };
 
     /// The bounds of each cluster of `triangles` (corners indexing `positions`), in order:
@@ -64,8 +76,52 @@ impl ClusterBounds {
     pub fn of_triangles(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Self> {
         triangles
             .par_chunks(CLUSTER_TRIANGLES)
-            .map(|run| Self::of_run(positions, run).unwrap_or(Self::NEVER))
+            .map(|run| {
+                let (first_block, blocks) = Self::blocks_of(run);
+                Self {
+                    first_block,
+                    blocks,
+                    ..Self::of_run(positions, run).unwrap_or(Self::NEVER)
+                }
+            })
             .collect()
+    }
+
+    /// The vertex blocks of `run`'s corners: the first and the mask of them from it, or `0`
+    /// when they span more than 64 blocks.
+    fn blocks_of(run: &[[u32; 3]]) -> (u32, u64) {
+        let block = |i: u32| i / VERTEX_BLOCK as u32;
+        let first = run.iter().flatten().map(|&i| block(i)).min().unwrap_or(0);
+        let last = run.iter().flatten().map(|&i| block(i)).max().unwrap_or(0);
+        if last - first >= u64::BITS {
+            return (first, 0);
+        }
+        let mask = run
+            .iter()
+            .flatten()
+            .fold(0u64, |m, &i| m | 1 << (block(i) - first));
+        (first, mask)
+    }
+
+    /// Sets `needed[k]` for every vertex block `k` that the cluster's triangles `run` use
+    /// (blocks past the end of `needed`, of indices out of range, are left out).
+    pub(crate) fn mark_blocks(&self, run: &[[u32; 3]], needed: &[AtomicU8]) {
+        let mark = |k: usize| {
+            if let Some(flag) = needed.get(k) {
+                flag.store(1, Ordering::Relaxed);
+            }
+        };
+        if self.blocks == 0 {
+            for &i in run.iter().flatten() {
+                mark(i as usize / VERTEX_BLOCK);
+            }
+            return;
+        }
+        let mut bits = self.blocks;
+        while bits != 0 {
+            mark(self.first_block as usize + bits.trailing_zeros() as usize);
+            bits &= bits - 1;
+        }
     }
 
     fn of_run(positions: &[Vec3], run: &[[u32; 3]]) -> Option<Self> {
@@ -99,6 +155,8 @@ impl ClusterBounds {
             axis,
             cos_half,
             sin_half: (1.0 - cos_half * cos_half).max(0.0).sqrt(),
+            first_block: 0,
+            blocks: 0,
         })
     }
 
@@ -196,6 +254,61 @@ mod tests {
             clusters.len()
         );
         assert!(away > from_three);
+    }
+
+    /// The blocks `mark_blocks` sets for `run` with `blocks` flags, in order.
+    fn marked(cluster: &ClusterBounds, run: &[[u32; 3]], blocks: usize) -> Vec<usize> {
+        let needed: Vec<AtomicU8> = (0..blocks).map(|_| AtomicU8::new(0)).collect();
+        cluster.mark_blocks(run, &needed);
+        (0..blocks)
+            .filter(|&k| needed[k].load(Ordering::Relaxed) != 0)
+            .collect()
+    }
+
+    /// The blocks of the corners of `run` below `blocks`, in order.
+    fn blocks_of_corners(run: &[[u32; 3]], blocks: usize) -> Vec<usize> {
+        let mut k: Vec<usize> = run
+            .iter()
+            .flatten()
+            .map(|&i| i as usize / VERTEX_BLOCK)
+            .collect();
+        k.sort_unstable();
+        k.dedup();
+        k.retain(|&k| k < blocks);
+        k
+    }
+
+    #[test]
+    fn a_cluster_marks_exactly_the_vertex_blocks_of_its_corners() {
+        // The sphere's clusters span two rings (a mask of a few blocks); the last one is
+        // shorter than the others.
+        let (p, t) = sphere(40, 1000);
+        let blocks = p.len().div_ceil(VERTEX_BLOCK);
+        let clusters = ClusterBounds::of_triangles(&p, &t);
+        for (cluster, run) in clusters.iter().zip(t.chunks(CLUSTER_TRIANGLES)) {
+            assert_ne!(cluster.blocks, 0, "a sphere's cluster spans few blocks");
+            assert_eq!(marked(cluster, run, blocks), blocks_of_corners(run, blocks));
+        }
+        // Corners 64 blocks apart or more (no mask), of no area, or in blocks past the end of
+        // the flags: each marks its blocks that have a flag.
+        let far = (64 * VERTEX_BLOCK) as u32;
+        for run in [
+            vec![[0, 1, far]],
+            vec![[far - 1, 0, 5], [far, far + 1, 3]],
+            vec![[7, 7, 7]],
+            vec![[0, 1, u32::MAX]],
+            vec![[u32::MAX - 2, u32::MAX - 1, u32::MAX]],
+        ] {
+            let cluster = ClusterBounds::of_triangles(&p, &run)[0];
+            for blocks in [1, 70, 100] {
+                assert_eq!(
+                    marked(&cluster, &run, blocks),
+                    blocks_of_corners(&run, blocks),
+                    "{run:?}, {blocks} blocks"
+                );
+            }
+        }
+        assert_eq!(ClusterBounds::of_triangles(&p, &[[0, 1, far]])[0].blocks, 0);
     }
 
     #[test]

@@ -15,7 +15,7 @@ use rayon::prelude::*;
 
 use self::shade::{CACHE_WAYS, Pending, ShadeCache, resolve_tile, shade_tile};
 use crate::clip::{ClipVert, ScreenVert, Viewport};
-use crate::cluster::CLUSTER_TRIANGLES;
+use crate::cluster::{CLUSTER_TRIANGLES, VERTEX_BLOCK};
 use crate::raster::{
     FORWARD, GBUFFER, PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon,
     raster_triangle, raster_triangle_lazy,
@@ -30,6 +30,7 @@ use crate::{
 const CLIPPED_BIT: u32 = 1 << 31;
 /// Vertices per parallel job in the vertex stage.
 const VERTEX_CHUNK: usize = 4096;
+const _: () = assert!(VERTEX_CHUNK.is_multiple_of(VERTEX_BLOCK));
 /// Default tile size in samples, width and height: 4096 samples, as 64 x 64, but rows twice
 /// as long (fewer row starts in both passes, and 2 KB streamed out a row): 2 to 4 % faster
 /// than 64 x 64 on the 1080p benchmark frames (the 1M sphere at 4K, whose triangles straddle
@@ -53,6 +54,9 @@ struct MeshInfo {
     uniform: Option<u32>,
     /// First of the mesh's material slots in `Frame::slots`.
     slot_base: u32,
+    /// Base into the per-cluster `Frame::facing` and the per-block `Renderer::needed`, for
+    /// meshes whose clusters this frame uses (triangles, back faces culled).
+    cluster_base: Option<(usize, usize)>,
 }
 
 impl MeshInfo {
@@ -213,6 +217,8 @@ struct Frame<'a, 'm> {
     face_colors: &'a [Vec3],
     /// Whether samples may be shaded eight at a time (no visibility hook).
     batch: bool,
+    /// Per cluster (`MeshInfo::cluster_base`): whether it may face the eye.
+    facing: &'a [bool],
     /// Gouraud: per vertex, set by the setup stage if a drawn triangle uses it.
     used: Option<&'a [AtomicU8]>,
     /// Flat: per face, set by the setup stage if a drawn primitive belongs to it.
@@ -246,6 +252,10 @@ pub struct Renderer {
     counts: Vec<u32>,
     used: Vec<AtomicU8>,
     face_used: Vec<AtomicU8>,
+    facing: Vec<bool>,
+    /// Per block of [`VERTEX_BLOCK`] vertices of a mesh with clusters: whether a cluster
+    /// that may face the eye uses it (the others are not transformed).
+    needed: Vec<AtomicU8>,
     blends: blend::Blends,
 }
 
@@ -410,6 +420,7 @@ impl Renderer {
         self.info.clear();
         self.slots.clear();
         let (mut nv, mut np, mut nf, mut nc) = (0usize, 0usize, 0usize, 0usize);
+        let (mut nclusters, mut nblocks) = (0usize, 0usize);
         for (m, mesh) in meshes.iter().enumerate() {
             let uniform = uniform_material(mesh);
             let corner = (!count
@@ -418,6 +429,14 @@ impl Renderer {
                 && matches!(mesh.primitives, Primitives::Triangles { .. }))
             .then_some(nc);
             let n = primitive_count(mesh);
+            let cluster_base = (settings.cull_backfaces
+                && mesh.clusters.is_some()
+                && matches!(mesh.primitives, Primitives::Triangles { .. }))
+            .then_some((nclusters, nblocks));
+            if cluster_base.is_some() {
+                nclusters += n.div_ceil(CLUSTER_TRIANGLES);
+                nblocks += mesh.positions.len().div_ceil(VERTEX_BLOCK);
+            }
             self.info.push(MeshInfo {
                 vert_base: nv,
                 prim_base: np as u32,
@@ -425,6 +444,7 @@ impl Renderer {
                 corner_base: corner,
                 uniform,
                 slot_base: self.slots.len() as u32,
+                cluster_base,
             });
             self.slots.extend(
                 mesh.materials
@@ -446,6 +466,37 @@ impl Renderer {
         debug_assert_eq!(np, prims);
 
         let t_start = Instant::now();
+        // Clusters first: which may face the eye, and which vertices those use.
+        self.facing.resize(nclusters, true);
+        self.needed.resize_with(nblocks, || AtomicU8::new(0));
+        self.needed.par_chunks(VERTEX_CHUNK).for_each(|c| {
+            for u in c {
+                u.store(0, Ordering::Relaxed);
+            }
+        });
+        for (mesh, info) in meshes.iter().zip(&self.info) {
+            let (Some((cb, bb)), Some(clusters), Primitives::Triangles { triangles, .. }) =
+                (info.cluster_base, mesh.clusters, mesh.primitives)
+            else {
+                continue;
+            };
+            let needed = &self.needed[bb..bb + mesh.positions.len().div_ceil(VERTEX_BLOCK)];
+            let eye = camera.eye;
+            self.facing[cb..cb + clusters.len()]
+                .par_iter_mut()
+                .zip(
+                    clusters
+                        .par_iter()
+                        .zip(triangles.par_chunks(CLUSTER_TRIANGLES)),
+                )
+                .with_min_len(256)
+                .for_each(|(facing, (cluster, run))| {
+                    *facing = !cluster.faces_away_from(eye);
+                    if *facing {
+                        cluster.mark_blocks(run, needed);
+                    }
+                });
+        }
         // Geometry stage: each vertex transformed once (and lit once for Gouraud).
         self.verts.resize(nv, ScreenVert::CLIP);
         let gouraud = !count && mode == ShadingMode::Gouraud;
@@ -461,17 +512,27 @@ impl Renderer {
         }
         for (mesh, info) in meshes.iter().zip(&self.info) {
             let out = &mut self.verts[info.vert_base..info.vert_base + mesh.positions.len()];
+            // Only the blocks that a cluster facing the eye uses: the setup reads no other.
+            let needed = info.cluster_base.map(|(_, bb)| &self.needed[bb..]);
             out.par_chunks_mut(VERTEX_CHUNK)
                 .zip(mesh.positions.par_chunks(VERTEX_CHUNK))
-                .for_each(|(out, pos)| {
-                    let mut out4 = out.chunks_exact_mut(4);
-                    let mut pos4 = pos.chunks_exact(4);
-                    for (o, p) in (&mut out4).zip(&mut pos4) {
-                        let p: &[Vec3; 4] = p.try_into().expect("chunks of four");
-                        o.copy_from_slice(&view.screen4(&vp, p));
-                    }
-                    for (o, &p) in out4.into_remainder().iter_mut().zip(pos4.remainder()) {
-                        *o = view.screen(Viewport::transform(&vp, p));
+                .enumerate()
+                .for_each(|(c, (out, pos))| {
+                    let first = c * (VERTEX_CHUNK / VERTEX_BLOCK);
+                    let blocks = out.chunks_mut(VERTEX_BLOCK).zip(pos.chunks(VERTEX_BLOCK));
+                    for (k, (out, pos)) in (first..).zip(blocks) {
+                        if needed.is_some_and(|n| n[k].load(Ordering::Relaxed) == 0) {
+                            continue;
+                        }
+                        let mut out4 = out.chunks_exact_mut(4);
+                        let mut pos4 = pos.chunks_exact(4);
+                        for (o, p) in (&mut out4).zip(&mut pos4) {
+                            let p: &[Vec3; 4] = p.try_into().expect("chunks of four");
+                            o.copy_from_slice(&view.screen4(&vp, p));
+                        }
+                        for (o, &p) in out4.into_remainder().iter_mut().zip(pos4.remainder()) {
+                            *o = view.screen(Viewport::transform(&vp, p));
+                        }
                     }
                 });
         }
@@ -557,6 +618,7 @@ impl Renderer {
             corner_colors: &self.corner_colors,
             face_colors: &self.face_colors,
             batch,
+            facing: &self.facing,
             used: gouraud.then_some(&self.used[..]),
             face_used: flat.then_some(&self.face_used[..]),
             surfaces,
@@ -669,6 +731,7 @@ impl Renderer {
             corner_colors: &self.corner_colors,
             face_colors: &self.face_colors,
             batch,
+            facing: &self.facing,
             used: None,
             face_used: None,
             surfaces,
@@ -1108,19 +1171,20 @@ fn setup_triangles(
         .map(|s| s.opacity)
         .filter(|o| o.iter().any(Option::is_some));
     let perspective = f.settings.interpolation == Interpolation::Perspective;
-    let clusters = mesh.clusters.filter(|_| cull);
-    let eye = f.shader.eye;
+    let facing = info
+        .cluster_base
+        .map(|(cb, _)| &f.facing[cb..cb + triangles.len().div_ceil(CLUSTER_TRIANGLES)]);
     let mut next = ch.start;
     // The end of the triangles to look at one by one: the rest of the chunk, or of a cluster
-    // that does not face away from the eye as a whole (tested once, when `next` enters it).
+    // that may face the eye (as the vertex stage found, looked up when `next` enters it).
     let mut run_end = ch.start;
     while next < ch.end {
         if next >= run_end {
             run_end = ch.end;
-            if let Some(clusters) = clusters {
+            if let Some(facing) = facing {
                 let k = next / CLUSTER_TRIANGLES;
                 run_end = ((k + 1) * CLUSTER_TRIANGLES).min(ch.end);
-                if clusters[k].faces_away_from(eye) {
+                if !facing[k] {
                     next = run_end;
                     continue;
                 }

@@ -1,4 +1,5 @@
-//! Back faces culled a cluster at a time: the same image, bit for bit, as triangle by triangle.
+//! Back faces culled a cluster at a time (and the vertices of those clusters not transformed):
+//! the same image, bit for bit, as triangle by triangle.
 
 mod common;
 
@@ -84,12 +85,15 @@ fn culling_clusters_keeps_every_bit_of_the_image() {
             };
             passed_over += clusters.iter().filter(|c| c.faces_away_from(eye)).count();
             for shading in [ShadingMode::Phong, ShadingMode::Gouraud, ShadingMode::Flat] {
-                let each = render(&mut r, &camera, geo.mesh(), shading);
                 let with = DrawMesh {
                     clusters: Some(&clusters),
                     ..geo.mesh()
                 };
+                // With clusters first: the vertex stage transforms only the vertices of
+                // clusters facing the eye, so a vertex it missed would still hold the last
+                // frame's position (seen from the last eye, at each eye's first shading).
                 let whole = render(&mut r, &camera, with, shading);
+                let each = render(&mut r, &camera, geo.mesh(), shading);
                 drawn += usize::from(each.1 > 0);
                 assert_eq!(each.1, whole.1, "{eye} {shading:?}: triangles drawn");
                 assert!(each.0 == whole.0, "{eye} {shading:?}: the images differ");
