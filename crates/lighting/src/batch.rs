@@ -29,7 +29,7 @@
 
 use glam::Vec3;
 
-use crate::power::squaring_exponent;
+use crate::power::{normal_from, squaring_exponent};
 use crate::{Light, Lighting, Material, SpecularModel};
 
 /// Points per batch.
@@ -473,21 +473,40 @@ fn normalize_or_zero<W: Wide>(v: [W; 3]) -> [W; 3] {
 }
 
 /// `x^e` per lane for `x >= 0`: repeated squaring for integer `e` in `0..=1024`
-/// (relative error about `e * 2^-24`), libm's `powf` otherwise. The exponents up to 64 (the
-/// usual specular ones, and attenuation's 1 and 2) take a copy of the squaring unrolled for
-/// their value, the same multiplies in the same order without the loop over the bits (the
-/// loop cost 3.5 % of the low-poly frame's pass 2).
+/// (relative error about `e * 2^-24`; `+0` below `2^-126`, as in [`crate::power`]), libm's
+/// `powf` otherwise. The exponents up to 64 (the usual specular ones, and attenuation's 1 and
+/// 2) take a copy of the squaring unrolled for their value, the same multiplies in the same
+/// order without the loop over the bits (the loop cost 3.5 % of the low-poly frame's pass 2).
 #[inline(always)]
 fn pow8<W: Wide>(x: W, e: f32) -> W {
-    pow8_with(x, e, squaring_exponent(e))
+    pow8_with(x, e, squaring(e))
 }
 
-/// [`pow8`] with `squaring_exponent(e)` worked out already (`k`).
+/// An exponent raised by repeated squaring, `k`, and the smallest `x` whose power is normal
+/// ([`normal_from`]).
+#[derive(Clone, Copy)]
+struct Squaring {
+    k: u32,
+    normal_from: f32,
+}
+
+/// `e` as a [`Squaring`], when it is one ([`squaring_exponent`]).
 #[inline(always)]
-fn pow8_with<W: Wide>(x: W, e: f32, k: Option<u32>) -> W {
-    let Some(k) = k else {
+fn squaring(e: f32) -> Option<Squaring> {
+    squaring_exponent(e).map(|k| Squaring {
+        k,
+        normal_from: normal_from(k),
+    })
+}
+
+/// [`pow8`] with `squaring(e)` worked out already.
+#[inline(always)]
+fn pow8_with<W: Wide>(x: W, e: f32, squaring: Option<Squaring>) -> W {
+    let Some(Squaring { k, normal_from }) = squaring else {
         return x.powf(e);
     };
+    // Below the bound, `+0`: no multiply with a subnormal result (not `ge`: NaN stays NaN).
+    let x = W::select(W::splat(normal_from).gt(x), W::splat(0.0), x);
     macro_rules! unrolled {
         ($($k:literal)*) => {
             match k {
@@ -519,8 +538,8 @@ fn squarings<W: Wide>(x: W, mut k: u32) -> W {
 }
 
 /// `x^e` per lane for `x >= 0`, as [`Lighting::shade_batch`] raises its powers: repeated
-/// squaring for integer `e` in `0..=1024` (relative error about `e * 2^-24`), libm's `powf`
-/// otherwise.
+/// squaring for integer `e` in `0..=1024` (relative error about `e * 2^-24`, and `+0` where
+/// the power would be below `2^-126`, the smallest normal `f32`), libm's `powf` otherwise.
 #[must_use]
 pub fn pow_lanes(x: &Lanes, e: f32) -> Lanes {
     let mut out = [0.0; LANES];
@@ -594,11 +613,11 @@ impl<W: Wide> Coefficients<W> for MaterialBatch {
     }
 }
 
-/// A [`Material`] with its exponent's analysis (`squaring_exponent(n)`) done once for the
-/// batches that share it.
+/// A [`Material`] with its exponent's analysis (`squaring(n)`) done once for the batches
+/// that share it.
 struct Analysed<'a> {
     material: &'a Material,
-    squarings: Option<u32>,
+    squarings: Option<Squaring>,
 }
 
 impl<W: Wide> Coefficients<W> for Analysed<'_> {
@@ -656,7 +675,7 @@ fn shade_each<'a, W: Wide, T>(
         for (item, o) in items.iter().zip(out) {
             let (material, points) = batch(item);
             if material.n.to_bits() != exponent.0 {
-                exponent = (material.n.to_bits(), squaring_exponent(material.n));
+                exponent = (material.n.to_bits(), squaring(material.n));
             }
             let material = Analysed {
                 material,

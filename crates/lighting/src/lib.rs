@@ -16,7 +16,8 @@
 //!
 //! Powers (`(R.V)^n`, `(N.H)^n`, `d^p`, the spot's `(cos a)^e`) with an integer exponent up to 1024
 //! are raised by repeated squaring, with a relative error of about `n 2^-24` against a correctly
-//! rounded power; others use `powf`. The scalar model ([`Lighting::shade`]) and the eight-lane
+//! rounded power (and `+0` where the power would be below `2^-126`, the smallest normal `f32`);
+//! others use `powf`. The scalar model ([`Lighting::shade`]) and the eight-lane
 //! batch ([`Lighting::shade_batch`]) raise them the same way and give the same bits.
 //!
 //! ```

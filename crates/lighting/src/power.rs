@@ -4,9 +4,15 @@
 //! An integer exponent `0 <= e <= 1024` (the usual specular exponents, spot exponents and the
 //! attenuation exponents 1 and 2) is raised by repeated squaring, one rounding per multiply: the
 //! relative error is at most about `e * 2^-24` (`2.4e-6` at `e = 40`, `6.1e-5` at `e = 1024`)
-//! against a correctly rounded power, and it is several times faster than libm's `powf`. Other
-//! exponents use `powf`, except where the power is certainly zero (see [`powf`]). `x^0 = 1` for
-//! every `x`, including 0, as with `powf`.
+//! against a correctly rounded power, and it is several times faster than libm's `powf`. A
+//! power that would come out below the smallest normal `f32` (`2^-126`) is `+0` instead: `x` is
+//! compared with the smallest `x` whose power is normal ([`normal_from`]), and the multiplies
+//! are done only above it (a multiply with a subnormal result costs a microcode assist of about
+//! 150 cycles on x86; with them pass 2 of the 1M-sphere frame took 8 % longer). Other exponents
+//! use `powf`, except where the power is certainly zero (see [`powf`]). `x^0 = 1` for every `x`,
+//! including 0, as with `powf`.
+
+use std::sync::OnceLock;
 
 /// Largest integer exponent taken by repeated squaring.
 pub(crate) const MAX_SQUARING_EXPONENT: f32 = 1024.0;
@@ -42,13 +48,23 @@ fn certainly_zero(x: f32, e: f32) -> bool {
     e * (x - 1.0) < ZERO_BOUND && e > 0.0
 }
 
-/// `x^e` for `x >= 0`: repeated squaring for integer `e` in `0..=1024`, [`powf`] otherwise.
+/// `x^e` for `x >= 0`: repeated squaring for integer `e` in `0..=1024` (`+0` where that is
+/// below `2^-126`), [`powf`] otherwise.
 #[inline]
 #[must_use]
 pub(crate) fn pow(x: f32, e: f32) -> f32 {
-    let Some(mut k) = squaring_exponent(e) else {
+    let Some(k) = squaring_exponent(e) else {
         return powf(x, e);
     };
+    if x < normal_from(k) {
+        return 0.0;
+    }
+    squarings(x, k)
+}
+
+/// `x^k` by repeated squaring, from the lowest bit of `k` up, one rounding per multiply.
+#[inline]
+fn squarings(x: f32, mut k: u32) -> f32 {
     let mut result = 1.0;
     let mut base = x;
     while k != 0 {
@@ -63,9 +79,64 @@ pub(crate) fn pow(x: f32, e: f32) -> f32 {
     result
 }
 
+/// The smallest `x >= 0` whose power `x^k` by repeated squaring is at least `2^-126` (the
+/// smallest normal `f32`), for `k <= 1024`: `x^k` is normal or more from it on and subnormal or
+/// zero below it, as the squaring is monotonic in `x`. `0` for `k = 0` (`x^0 = 1`).
+///
+/// # Panics
+/// If `k > 1024`.
+#[inline]
+pub(crate) fn normal_from(k: u32) -> f32 {
+    static BOUNDS: OnceLock<Vec<f32>> = OnceLock::new();
+    BOUNDS.get_or_init(|| {
+        (0..=MAX_SQUARING_EXPONENT as u32)
+            .map(search_normal_from)
+            .collect()
+    })[k as usize]
+}
+
+/// [`normal_from`] worked out: from an estimate, `2^(-126 / k)`, the `f32` steps down while the
+/// power of the one below is still normal, and up while its own is not (a step or two).
+fn search_normal_from(k: u32) -> f32 {
+    if k == 0 {
+        return 0.0;
+    }
+    let normal = |x: f32| squarings(x, k) >= f32::MIN_POSITIVE;
+    let mut x = (-126.0 / f64::from(k)).exp2() as f32;
+    while x > 0.0 && normal(f32::from_bits(x.to_bits() - 1)) {
+        x = f32::from_bits(x.to_bits() - 1);
+    }
+    while !normal(x) {
+        x = f32::from_bits(x.to_bits() + 1);
+    }
+    x
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{pow, powf};
+    use super::{normal_from, pow, powf, squarings};
+
+    #[test]
+    fn powers_are_normal_from_the_bound_on_and_zero_below_it() {
+        assert_eq!(normal_from(0), 0.0);
+        assert_eq!(normal_from(1), f32::MIN_POSITIVE);
+        // 2^-63 squared is 2^-126 exactly.
+        assert_eq!(normal_from(2), 2f32.powi(-63));
+        for k in 1..=1024 {
+            let b = normal_from(k);
+            let below = f32::from_bits(b.to_bits() - 1);
+            assert!(squarings(b, k) >= f32::MIN_POSITIVE, "{k}");
+            assert!(squarings(below, k) < f32::MIN_POSITIVE, "{k}");
+            assert_eq!(pow(below, k as f32), 0.0);
+            assert_eq!(pow(b, k as f32).to_bits(), squarings(b, k).to_bits());
+            // Near 2^(-126/k), where it should be.
+            let estimate = (-126.0 / f64::from(k)).exp2();
+            assert!((f64::from(b) / estimate - 1.0).abs() < 1e-4, "{k}: {b}");
+        }
+        // The usual specular exponent: N.H below 0.113 gives no highlight at n = 40.
+        assert!((normal_from(40) - 0.1127).abs() < 1e-4);
+        assert_eq!(pow(f32::NAN, 40.0).to_bits(), f32::NAN.to_bits());
+    }
 
     #[test]
     fn integer_powers_are_close_to_powf_and_exact_where_they_can_be() {

@@ -78,8 +78,13 @@ proptest! {
 }
 
 /// Repeated squaring, as the power module documents it: from the lowest bit of `n` up, one
-/// rounding per multiply.
-fn squarings(x: f32, mut n: u32) -> f32 {
+/// rounding per multiply, and `+0` where that is below the smallest normal `f32`.
+fn squarings(x: f32, n: u32) -> f32 {
+    let p = squarings_unflushed(x, n);
+    if p < f32::MIN_POSITIVE { 0.0 } else { p }
+}
+
+fn squarings_unflushed(x: f32, mut n: u32) -> f32 {
     let (mut result, mut base) = (1.0f32, x);
     while n != 0 {
         if n & 1 != 0 {
@@ -94,16 +99,36 @@ fn squarings(x: f32, mut n: u32) -> f32 {
 }
 
 /// Every integer exponent, those the batch raises with an unrolled copy (up to 64) and the
-/// others, is the documented squaring to the bit, in every lane.
+/// others, is the documented squaring to the bit, in every lane; also at the bases whose
+/// power is just normal or just not (within 16 steps of `f32` of `2^(-126 / n)`).
 #[test]
 fn integer_powers_are_the_squaring_to_the_bit() {
     let x = [0.0, 0.31, 0.5, 0.77, 0.9, 0.999, 1.0, 1.0001];
+    let (mut flushed, mut subnormal) = (0, 0);
     for n in 0..=1024u32 {
         let got = pow_lanes(&x, n as f32);
         for (lane, &v) in x.iter().enumerate() {
             assert_eq!(got[lane].to_bits(), squarings(v, n).to_bits(), "{v}^{n}");
         }
+        let near = (-126.0 / f64::from(n.max(1))).exp2() as f32;
+        for step in (-16i32..16).step_by(LANES) {
+            let x: [f32; LANES] = std::array::from_fn(|i| {
+                f32::from_bits(near.to_bits().wrapping_add_signed(step + i as i32))
+            });
+            let got = pow_lanes(&x, n as f32);
+            for (lane, &v) in x.iter().enumerate() {
+                assert_eq!(got[lane].to_bits(), squarings(v, n).to_bits(), "{v}^{n}");
+                let p = squarings_unflushed(v, n);
+                flushed += usize::from(p < f32::MIN_POSITIVE);
+                subnormal += usize::from(p > 0.0 && p < f32::MIN_POSITIVE);
+            }
+        }
     }
+    // The bases straddle the bound: many powers were flushed, subnormal ones among them.
+    assert!(
+        flushed > 5000 && subnormal > 5000,
+        "{flushed} flushed, {subnormal} subnormal"
+    );
 }
 
 #[test]
