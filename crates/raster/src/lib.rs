@@ -6,12 +6,12 @@
 //!
 //! # Pipeline
 //! 1. **Geometry** (rayon over vertex chunks): each vertex is transformed once, `clip = VP p`,
-//!    divided by `w` and snapped to a sub-sample fixed-point grid (8 fractional bits); in
-//!    Gouraud mode each vertex is also lit once.
+//!    divided by `w` and snapped to a sub-sample fixed-point grid (8 fractional bits); with
+//!    [`ClusterBounds`], only the blocks of 64 vertices that clusters facing the eye use.
 //! 2. **Setup and binning** (rayon over triangle chunks): clusters of [`CLUSTER_TRIANGLES`]
-//!    triangles that face away from the eye as a whole are passed over ([`ClusterBounds`], when
-//!    the mesh has them), back faces and zero-area triangles are culled, triangles that cross
-//!    the near or far plane (or leave the integer guard band) are clipped in homogeneous space
+//!    triangles that face away from the eye as a whole are passed over (tested in step 1),
+//!    back faces and zero-area triangles are culled, triangles that cross the near or far
+//!    plane (or leave the integer guard band) are clipped in homogeneous space
 //!    (Sutherland-Hodgman) and each triangle index is appended to the screen tiles its
 //!    bounding box touches, in submission order.
 //! 3. **Visibility** (rayon over bands of tiles, each tile's buffers in cache): within a tile,
@@ -200,7 +200,7 @@ pub struct DrawMesh<'a> {
     /// ([`ClusterBounds::of_triangles`] of these positions and triangles), or `None`. With
     /// them, a frame that culls back faces passes over a cluster that faces away from the eye
     /// without loading its corners (on a closed mesh seen from outside, half its triangles or
-    /// more). Bounds of other
+    /// more), and transforms only the vertices that the other clusters use. Bounds of other
     /// positions or triangles would pass over the wrong ones; a slice of the wrong length is an
     /// error. Ignored for whole polygons.
     pub clusters: Option<&'a [ClusterBounds]>,
