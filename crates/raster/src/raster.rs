@@ -109,8 +109,6 @@ pub(crate) struct TileScratch {
     pub ids: Vec<u32>,
     /// Pass 2: the colour of each sample.
     pub color: Vec<Vec3>,
-    /// Pass 2 with one sample per pixel and nothing blended: the tile's pixels, RGBA.
-    pub rgba: Vec<[f32; 4]>,
     /// Pass 2: the tile's Phong points, in batches.
     pub gathered: Vec<crate::render::Gathered>,
     /// The texture coordinates of the textured batches of `gathered` (by batch index; apart,

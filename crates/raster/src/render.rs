@@ -32,7 +32,7 @@ const CLIPPED_BIT: u32 = 1 << 31;
 const VERTEX_CHUNK: usize = 4096;
 const _: () = assert!(VERTEX_CHUNK.is_multiple_of(VERTEX_BLOCK));
 /// Default tile size in samples, width and height: 4096 samples, as 64 x 64, but rows twice
-/// as long (fewer row starts in both passes, and 2 KB streamed out a row): 2 to 4 % faster
+/// as long (fewer row starts in both passes, and 2 KB of pixels contiguous a row): 2 to 4 % faster
 /// than 64 x 64 on the 1080p benchmark frames (the 1M sphere at 4K, whose triangles straddle
 /// a tile row more often, 1 to 3 % slower), and as fast as 256 x 16 or 256 x 32.
 const DEFAULT_TILE: (u32, u32) = (128, 32);
@@ -819,17 +819,19 @@ impl Renderer {
                     n += raster_tile(&mut guard, &frame, chunks, &tile, tx, ty, false);
                     let t1 = Instant::now();
                     if s == 1 && blends.is_empty() {
-                        // The tile's pixels in cache, then streamed out a row at a time.
-                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, true);
-                        let (tw, px0) = (tile.width(), tile.x0 as usize);
-                        for (r, row) in guard.rgba[..tile.len()].chunks_exact(tw).enumerate() {
-                            stream::copy(&mut out[r * width + px0..][..tw], row);
-                        }
+                        // Pass 2 streams the tile's pixels into the band as it shades them.
+                        let pixels = shade::Pixels {
+                            out: &mut *out,
+                            width,
+                            px0: tile.x0 as usize,
+                            tw: tile.width(),
+                        };
+                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, Some(pixels));
                     } else if blends.is_empty() {
-                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, false);
+                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, None);
                         resolve_tile(&guard, &tile, out, width, s, bg);
                     } else {
-                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, false);
+                        n += shade_tile(&mut guard, &frame, &tile, &mut cache, None);
                         n += blend::blend_tile(&mut guard, &frame, blends, &tile, t, bg);
                         blend::resolve_tile(&guard, &tile, out, width, s);
                     }

@@ -7,25 +7,23 @@
 //! took 4.2 ms with ordinary stores and 1.4 ms streamed on one thread, 5.3 ms against 2.0 ms
 //! each with two threads writing at once (see `docs/performance.md`).
 //!
-//! The tiles write their pixels here a row at a time, so that every line is written whole and
-//! once. Streaming stores are weakly ordered: [`fence`] must run before another thread reads
-//! them (the end of each band of tiles).
+//! Pass 2 writes each pixel here as soon as its colour is known, four neighbours of a row one
+//! after the other (a whole 64-byte line, where the row is aligned as the framebuffer's are),
+//! and an empty tile its rows; each pixel is written once. Streaming stores are weakly
+//! ordered: [`fence`] must run before another thread reads them (the end of each band of
+//! tiles).
 //!
 //! On other targets, or when the destination is not 16-byte aligned, these are plain copies.
 
-/// `dst.copy_from_slice(src)`, streamed.
-///
-/// # Panics
-/// If the lengths differ.
+/// `*dst = v`, streamed.
 #[inline]
-pub(crate) fn copy(dst: &mut [[f32; 4]], src: &[[f32; 4]]) {
-    assert_eq!(dst.len(), src.len(), "streamed copy of unequal rows");
+pub(crate) fn put(dst: &mut [f32; 4], v: [f32; 4]) {
     #[cfg(target_arch = "x86_64")]
-    if x86::aligned(dst) {
-        x86::copy(dst, src);
+    if x86::aligned(std::slice::from_ref(dst)) {
+        x86::put(dst, v);
         return;
     }
-    dst.copy_from_slice(src);
+    *dst = v;
 }
 
 /// `dst.fill(v)`, streamed.
@@ -64,14 +62,12 @@ mod x86 {
 
     /// Callers check [`aligned`] first.
     #[inline]
-    pub(super) fn copy(dst: &mut [[f32; 4]], src: &[[f32; 4]]) {
-        debug_assert!(aligned(dst));
-        for (d, s) in dst.iter_mut().zip(src) {
-            let v: __m128 = Vec4::from_array(*s).into();
-            // SAFETY: `d` is valid for a write of 16 bytes and 16-byte aligned (`aligned`,
-            // checked by the caller, and pixels of 16 bytes); SSE is baseline on x86-64.
-            unsafe { _mm_stream_ps(d.as_mut_ptr(), v) };
-        }
+    pub(super) fn put(dst: &mut [f32; 4], v: [f32; 4]) {
+        debug_assert!(aligned(std::slice::from_ref(dst)));
+        let v: __m128 = Vec4::from_array(v).into();
+        // SAFETY: `dst` is valid for a write of 16 bytes and 16-byte aligned (`aligned`,
+        // checked by the caller); SSE is baseline on x86-64.
+        unsafe { _mm_stream_ps(dst.as_mut_ptr(), v) };
     }
 
     /// Callers check [`aligned`] first.
@@ -80,7 +76,7 @@ mod x86 {
         debug_assert!(aligned(dst));
         let v: __m128 = Vec4::from_array(v).into();
         for d in dst {
-            // SAFETY: as in `copy`.
+            // SAFETY: as in `put`, for each pixel of `dst`.
             unsafe { _mm_stream_ps(d.as_mut_ptr(), v) };
         }
     }
@@ -94,10 +90,10 @@ mod x86 {
 
 #[cfg(test)]
 mod tests {
-    use super::{copy, fence, fill};
+    use super::{fence, fill, put};
 
     #[test]
-    fn streamed_rows_hold_what_plain_copies_would_at_any_alignment() {
+    fn streamed_pixels_hold_what_plain_stores_would_at_any_alignment() {
         let src: Vec<[f32; 4]> = (0..37)
             .map(|i| {
                 let i = i as f32;
@@ -110,18 +106,14 @@ mod tests {
             let (pixels, _) = floats[offset..].as_chunks_mut::<4>();
             let (head, rest) = pixels.split_at_mut(2);
             let (row, tail) = rest.split_at_mut(src.len());
-            copy(row, &src);
+            for (d, &s) in row.iter_mut().zip(&src) {
+                put(d, s);
+            }
             fill(tail, [1.0, 2.0, 3.0, 0.0]);
             fence();
             assert!(head.iter().all(|&p| p == [7.0; 4]));
             assert_eq!(row, &src[..]);
             assert!(tail.iter().all(|&p| p == [1.0, 2.0, 3.0, 0.0]));
         }
-    }
-
-    #[test]
-    #[should_panic(expected = "unequal rows")]
-    fn rows_of_unequal_length_are_refused() {
-        copy(&mut [[0.0; 4]; 2], &[[0.0; 4]; 3]);
     }
 }

@@ -610,8 +610,9 @@ fn lerp3x4(e: &Splat, b1: Vec4, b2: Vec4) -> [Vec4; 3] {
 }
 
 /// Pass 2 of one tile: the colour of each visible sample into `s.color`, each shaded once;
-/// with `to_pixels` (one sample per pixel, nothing blended) instead into the tile's pixels
-/// `s.rgba`, alpha 1, and the background (alpha 0) at the empty samples.
+/// with `pixels` (one sample per pixel, nothing blended) instead straight into the tile's
+/// pixels of the framebuffer, streamed, alpha 1, and the background (alpha 0) at the empty
+/// samples.
 /// Returns the number of samples shaded.
 ///
 /// The tile is walked in groups of four neighbouring samples of a row. A group whose samples
@@ -627,7 +628,7 @@ pub(super) fn shade_tile(
     f: &Frame<'_, '_>,
     tile: &Tile,
     caches: &mut [ShadeCache; CACHE_WAYS],
-    to_pixels: bool,
+    pixels: Option<Pixels<'_>>,
 ) -> usize {
     let n = tile.len();
     let tw = tile.width();
@@ -635,7 +636,6 @@ pub(super) fn shade_tile(
         zpq,
         ids,
         color,
-        rgba,
         gathered,
         gathered_uvd,
         batch_colors,
@@ -643,21 +643,13 @@ pub(super) fn shade_tile(
         ..
     } = s;
     // Only covered samples are written and read: the buffers are not cleared between tiles.
-    let buffer = if to_pixels {
-        if rgba.len() < n {
-            rgba.resize(n, [0.0; 4]);
-        }
-        Some(&mut rgba[..n])
-    } else {
-        if color.len() < n {
-            color.resize(n, Vec3::ZERO);
-        }
-        None
-    };
+    if pixels.is_none() && color.len() < n {
+        color.resize(n, Vec3::ZERO);
+    }
     let bg = f.settings.background;
     let mut color = Sink {
         color,
-        rgba: buffer,
+        pixels,
         background: [bg.x, bg.y, bg.z, 0.0],
     };
     let color = &mut color;
@@ -1010,12 +1002,38 @@ fn shade_samples(
     shaded
 }
 
+/// A tile's pixels in its band of the framebuffer (one sample per pixel): sample `k` of the
+/// tile is pixel `(k / tw) width + px0 + k % tw` of `out`.
+pub(super) struct Pixels<'o> {
+    pub(super) out: &'o mut [[f32; 4]],
+    pub(super) width: usize,
+    pub(super) px0: usize,
+    pub(super) tw: usize,
+}
+
+impl Pixels<'_> {
+    /// The pixel of sample `k` (a shift where the tile's width is a power of two, as all but
+    /// the last column's are by default).
+    #[inline]
+    fn at(&self, k: usize) -> usize {
+        let (r, c) = if self.tw.is_power_of_two() {
+            (k >> self.tw.trailing_zeros(), k & (self.tw - 1))
+        } else {
+            (
+                (k as u32 / self.tw as u32) as usize,
+                (k as u32 % self.tw as u32) as usize,
+            )
+        };
+        r * self.width + self.px0 + c
+    }
+}
+
 /// Where pass 2 puts a sample's colour: the tile's colour buffer, or (with one sample per
-/// pixel and nothing blended, where the resolve is a copy) the tile's pixels, alpha 1, and
-/// there the background, alpha 0, at the empty samples.
+/// pixel and nothing blended, where the resolve would be a copy) the tile's pixels in the
+/// framebuffer, streamed, alpha 1, and there the background, alpha 0, at the empty samples.
 struct Sink<'a, 'o> {
     color: &'a mut Vec<Vec3>,
-    rgba: Option<&'o mut [[f32; 4]]>,
+    pixels: Option<Pixels<'o>>,
     /// The pixel of an empty sample.
     background: [f32; 4],
 }
@@ -1025,8 +1043,9 @@ impl Sink<'_, '_> {
     /// otherwise).
     #[inline]
     fn background(&mut self, k: usize) {
-        if let Some(px) = &mut self.rgba {
-            px[k] = self.background;
+        if let Some(px) = &mut self.pixels {
+            let i = px.at(k);
+            crate::stream::put(&mut px.out[i], self.background);
         }
     }
 
@@ -1035,11 +1054,12 @@ impl Sink<'_, '_> {
     #[allow(clippy::inline_always)]
     #[inline(always)]
     fn background4(&mut self, k: usize, ids: &[u32; GROUP]) {
-        if let Some(px) = &mut self.rgba {
-            let out: &mut [[f32; 4]; GROUP] = (&mut px[k..k + GROUP]).try_into().unwrap();
+        if let Some(px) = &mut self.pixels {
+            let i = px.at(k);
+            let out: &mut [[f32; 4]; GROUP] = (&mut px.out[i..i + GROUP]).try_into().unwrap();
             for lane in 0..GROUP {
                 if ids[lane] == EMPTY {
-                    out[lane] = self.background;
+                    crate::stream::put(&mut out[lane], self.background);
                 }
             }
         }
@@ -1047,8 +1067,11 @@ impl Sink<'_, '_> {
 
     #[inline]
     fn put(&mut self, k: usize, c: Vec3) {
-        match &mut self.rgba {
-            Some(px) => px[k] = [c.x, c.y, c.z, 1.0],
+        match &mut self.pixels {
+            Some(px) => {
+                let i = px.at(k);
+                crate::stream::put(&mut px.out[i], [c.x, c.y, c.z, 1.0]);
+            }
             None => self.color[k] = c,
         }
     }
@@ -1059,13 +1082,14 @@ impl Sink<'_, '_> {
     #[allow(clippy::inline_always)]
     #[inline(always)]
     fn put4(&mut self, k: usize, c: &[Vec4; 3], ids: &[u32; GROUP]) {
-        if let Some(px) = &mut self.rgba {
+        if let Some(px) = &mut self.pixels {
             let t = transpose4([c[0], c[1], c[2], Vec4::ONE]);
             let cols = [t.x_axis, t.y_axis, t.z_axis, t.w_axis];
-            let out: &mut [[f32; 4]; GROUP] = (&mut px[k..k + GROUP]).try_into().unwrap();
+            let i = px.at(k);
+            let out: &mut [[f32; 4]; GROUP] = (&mut px.out[i..i + GROUP]).try_into().unwrap();
             for lane in 0..GROUP {
                 if ids[lane] != EMPTY {
-                    out[lane] = cols[lane].to_array();
+                    crate::stream::put(&mut out[lane], cols[lane].to_array());
                 }
             }
         } else {
