@@ -9,7 +9,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicU8, AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec3, Vec3A, Vec4};
 use illum_lighting::{Lighting, Material};
 use rayon::prelude::*;
 
@@ -212,7 +212,8 @@ struct Frame<'a, 'm> {
     grid: Grid,
     shader: Shader<'a>,
     verts: &'a [ScreenVert],
-    vert_colors: &'a [Vec3],
+    /// Gouraud: each vertex's colour (aligned: pass 1 loads three a triangle).
+    vert_colors: &'a [Vec3A],
     corner_colors: &'a [[Vec3; 3]],
     face_colors: &'a [Vec3],
     /// Whether samples may be shaded eight at a time (no visibility hook).
@@ -243,7 +244,7 @@ pub struct Renderer {
     info: Vec<MeshInfo>,
     slots: Vec<Slot>,
     verts: Vec<ScreenVert>,
-    vert_colors: Vec<Vec3>,
+    vert_colors: Vec<Vec3A>,
     corner_colors: Vec<[Vec3; 3]>,
     face_colors: Vec<Vec3>,
     face_accum: Vec<(Vec3, u32)>,
@@ -501,7 +502,7 @@ impl Renderer {
         self.verts.resize(nv, ScreenVert::CLIP);
         let gouraud = !count && mode == ShadingMode::Gouraud;
         self.vert_colors
-            .resize(if gouraud { nv } else { 0 }, Vec3::ZERO);
+            .resize(if gouraud { nv } else { 0 }, Vec3A::ZERO);
         if gouraud {
             self.used.resize_with(nv, || AtomicU8::new(0));
             self.used.par_chunks(VERTEX_CHUNK).for_each(|c| {
@@ -683,7 +684,7 @@ impl Renderer {
                             let base = c * VERTEX_CHUNK;
                             let mut pending = Pending::default();
                             let len = out.len();
-                            let mut put = |k: u32, c: Vec3| out[k as usize] = c;
+                            let mut put = |k: u32, c: Vec3| out[k as usize] = c.into();
                             // The chunk's flags as one slice: the scan over the unused
                             // vertices (three in four of a 1M sphere's) is a load and a test.
                             let flags = &used[info.vert_base + base..][..len];

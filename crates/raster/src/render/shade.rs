@@ -346,9 +346,7 @@ pub(super) fn corner_colors(
     // 16-byte loads spanned two 12-byte stores (a failed store forward every triangle).
     edges(match info.corner_base {
         Some(base) => map3(f.corner_colors[base + t], Vec3A::from),
-        None => map3(tri, |v| {
-            Vec3A::from(f.vert_colors[info.vert_base + v as usize])
-        }),
+        None => map3(tri, |v| f.vert_colors[info.vert_base + v as usize]),
     })
 }
 
