@@ -821,12 +821,7 @@ impl Renderer {
                     let t1 = Instant::now();
                     if s == 1 && blends.is_empty() {
                         // Pass 2 streams the tile's pixels into the band as it shades them.
-                        let pixels = shade::Pixels {
-                            out: &mut *out,
-                            width,
-                            px0: tile.x0 as usize,
-                            tw: tile.width(),
-                        };
+                        let pixels = shade::Pixels::new(&mut *out, width, &tile);
                         n += shade_tile(&mut guard, &frame, &tile, &mut cache, Some(pixels));
                     } else if blends.is_empty() {
                         n += shade_tile(&mut guard, &frame, &tile, &mut cache, None);

@@ -13,17 +13,68 @@
 //! ordered: [`fence`] must run before another thread reads them (the end of each band of
 //! tiles).
 //!
-//! On other targets, or when the destination is not 16-byte aligned, these are plain copies.
+//! On other targets, or when the destination is not 16-byte aligned, these are plain stores.
 
-/// `*dst = v`, streamed.
-#[inline]
-pub(crate) fn put(dst: &mut [f32; 4], v: [f32; 4]) {
-    #[cfg(target_arch = "x86_64")]
-    if x86::aligned(std::slice::from_ref(dst)) {
-        x86::put(dst, v);
-        return;
+/// Pixels written one at a time, streamed when their slice is 16-byte aligned (checked once).
+pub(crate) struct Pixels<'a> {
+    px: &'a mut [[f32; 4]],
+    aligned: bool,
+}
+
+impl<'a> Pixels<'a> {
+    #[inline]
+    pub(crate) fn new(px: &'a mut [[f32; 4]]) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        let aligned = x86::aligned(px);
+        #[cfg(not(target_arch = "x86_64"))]
+        let aligned = false;
+        Self { px, aligned }
     }
-    *dst = v;
+
+    /// `px[i] = v`, streamed.
+    ///
+    /// # Panics
+    /// If `i` is out of range.
+    #[inline]
+    pub(crate) fn put(&mut self, i: usize, v: [f32; 4]) {
+        let dst = &mut self.px[i];
+        #[cfg(target_arch = "x86_64")]
+        if self.aligned {
+            x86::put(dst, v);
+            return;
+        }
+        *dst = v;
+    }
+
+    /// `px[i + l] = v[l]` for each lane `l` whose bit is set in `lanes`, streamed: four
+    /// neighbours, a whole cache line where they are aligned to 64 bytes.
+    ///
+    /// # Panics
+    /// If `i + 4` is out of range.
+    #[inline]
+    pub(crate) fn put4(&mut self, i: usize, v: [[f32; 4]; 4], lanes: u8) {
+        let dst: &mut [[f32; 4]; 4] = (&mut self.px[i..i + 4]).try_into().unwrap();
+        #[cfg(target_arch = "x86_64")]
+        if self.aligned {
+            if lanes == 0b1111 {
+                for (d, v) in dst.iter_mut().zip(v) {
+                    x86::put(d, v);
+                }
+                return;
+            }
+            for (l, (d, v)) in dst.iter_mut().zip(v).enumerate() {
+                if lanes & (1 << l) != 0 {
+                    x86::put(d, v);
+                }
+            }
+            return;
+        }
+        for (l, (d, v)) in dst.iter_mut().zip(v).enumerate() {
+            if lanes & (1 << l) != 0 {
+                *d = v;
+            }
+        }
+    }
 }
 
 /// `dst.fill(v)`, streamed.
@@ -90,7 +141,7 @@ mod x86 {
 
 #[cfg(test)]
 mod tests {
-    use super::{fence, fill, put};
+    use super::{Pixels, fence, fill};
 
     #[test]
     fn streamed_pixels_hold_what_plain_stores_would_at_any_alignment() {
@@ -106,14 +157,40 @@ mod tests {
             let (pixels, _) = floats[offset..].as_chunks_mut::<4>();
             let (head, rest) = pixels.split_at_mut(2);
             let (row, tail) = rest.split_at_mut(src.len());
-            for (d, &s) in row.iter_mut().zip(&src) {
-                put(d, s);
+            let mut streamed = Pixels::new(row);
+            for (i, &s) in src.iter().enumerate() {
+                streamed.put(i, s);
             }
             fill(tail, [1.0, 2.0, 3.0, 0.0]);
             fence();
             assert!(head.iter().all(|&p| p == [7.0; 4]));
             assert_eq!(row, &src[..]);
             assert!(tail.iter().all(|&p| p == [1.0, 2.0, 3.0, 0.0]));
+        }
+    }
+
+    #[test]
+    fn groups_of_four_write_only_their_lanes_at_any_alignment() {
+        for offset in 0..4 {
+            let mut floats = vec![7.0f32; 4 * 70];
+            let (pixels, _) = floats[offset..].as_chunks_mut::<4>();
+            let row = &mut pixels[..64];
+            let mut streamed = Pixels::new(row);
+            // Group g at pixels 4g.., lanes g % 16 (every mask from none to all four).
+            for g in 0..16 {
+                let v = std::array::from_fn(|l| [g as f32, l as f32, 0.5, 1.0]);
+                streamed.put4(4 * g, v, g as u8);
+            }
+            fence();
+            for (i, p) in row.iter().enumerate() {
+                let (g, l) = (i / 4, i % 4);
+                let want = if g & (1 << l) != 0 {
+                    [g as f32, l as f32, 0.5, 1.0]
+                } else {
+                    [7.0; 4]
+                };
+                assert_eq!(*p, want, "offset {offset}, pixel {i}");
+            }
         }
     }
 }

@@ -1003,24 +1003,37 @@ fn shade_samples(
 /// A tile's pixels in its band of the framebuffer (one sample per pixel): sample `k` of the
 /// tile is pixel `(k / tw) width + px0 + k % tw` of `out`.
 pub(super) struct Pixels<'o> {
-    pub(super) out: &'o mut [[f32; 4]],
-    pub(super) width: usize,
-    pub(super) px0: usize,
-    pub(super) tw: usize,
+    out: crate::stream::Pixels<'o>,
+    width: usize,
+    px0: usize,
+    tw: usize,
+    /// `log2 tw` where the tile's width is a power of two (all but the last column's are, by
+    /// default): a shift instead of a division.
+    shift: Option<u32>,
 }
 
-impl Pixels<'_> {
-    /// The pixel of sample `k` (a shift where the tile's width is a power of two, as all but
-    /// the last column's are by default).
+impl<'o> Pixels<'o> {
+    /// The pixels of `tile` in its band `out` of a framebuffer `width` pixels wide.
+    pub(super) fn new(out: &'o mut [[f32; 4]], width: usize, tile: &Tile) -> Self {
+        let tw = tile.width();
+        Self {
+            out: crate::stream::Pixels::new(out),
+            width,
+            px0: tile.x0 as usize,
+            tw,
+            shift: tw.is_power_of_two().then(|| tw.trailing_zeros()),
+        }
+    }
+
+    /// The pixel of sample `k`.
     #[inline]
     fn at(&self, k: usize) -> usize {
-        let (r, c) = if self.tw.is_power_of_two() {
-            (k >> self.tw.trailing_zeros(), k & (self.tw - 1))
-        } else {
-            (
+        let (r, c) = match self.shift {
+            Some(shift) => (k >> shift, k & (self.tw - 1)),
+            None => (
                 (k as u32 / self.tw as u32) as usize,
                 (k as u32 % self.tw as u32) as usize,
-            )
+            ),
         };
         r * self.width + self.px0 + c
     }
@@ -1043,7 +1056,7 @@ impl Sink<'_, '_> {
     fn background(&mut self, k: usize) {
         if let Some(px) = &mut self.pixels {
             let i = px.at(k);
-            crate::stream::put(&mut px.out[i], self.background);
+            px.out.put(i, self.background);
         }
     }
 
@@ -1053,13 +1066,8 @@ impl Sink<'_, '_> {
     #[inline(always)]
     fn background4(&mut self, k: usize, ids: &[u32; GROUP]) {
         if let Some(px) = &mut self.pixels {
-            let i = px.at(k);
-            let out: &mut [[f32; 4]; GROUP] = (&mut px.out[i..i + GROUP]).try_into().unwrap();
-            for lane in 0..GROUP {
-                if ids[lane] == EMPTY {
-                    crate::stream::put(&mut out[lane], self.background);
-                }
-            }
+            let lanes = (0..GROUP).fold(0, |m, l| m | u8::from(ids[l] == EMPTY) << l);
+            px.out.put4(px.at(k), [self.background; GROUP], lanes);
         }
     }
 
@@ -1068,7 +1076,7 @@ impl Sink<'_, '_> {
         match &mut self.pixels {
             Some(px) => {
                 let i = px.at(k);
-                crate::stream::put(&mut px.out[i], [c.x, c.y, c.z, 1.0]);
+                px.out.put(i, [c.x, c.y, c.z, 1.0]);
             }
             None => self.color[k] = c,
         }
@@ -1083,13 +1091,8 @@ impl Sink<'_, '_> {
         if let Some(px) = &mut self.pixels {
             let t = transpose4([c[0], c[1], c[2], Vec4::ONE]);
             let cols = [t.x_axis, t.y_axis, t.z_axis, t.w_axis];
-            let i = px.at(k);
-            let out: &mut [[f32; 4]; GROUP] = (&mut px.out[i..i + GROUP]).try_into().unwrap();
-            for lane in 0..GROUP {
-                if ids[lane] != EMPTY {
-                    crate::stream::put(&mut out[lane], cols[lane].to_array());
-                }
-            }
+            let lanes = (0..GROUP).fold(0, |m, l| m | u8::from(ids[l] != EMPTY) << l);
+            px.out.put4(px.at(k), cols.map(|c| c.to_array()), lanes);
         } else {
             let out: &mut [Vec3; GROUP] = (&mut self.color[k..k + GROUP]).try_into().unwrap();
             for lane in 0..GROUP {
