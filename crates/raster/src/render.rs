@@ -498,7 +498,7 @@ impl Renderer {
                     }
                 });
         }
-        // Geometry stage: each vertex transformed once (and lit once for Gouraud).
+        // Geometry stage: each vertex that the setup may read, transformed once.
         self.verts.resize(nv, ScreenVert::CLIP);
         let gouraud = !count && mode == ShadingMode::Gouraud;
         self.vert_colors
