@@ -45,6 +45,15 @@ fn render(
     mesh: DrawMesh<'_>,
     shading: ShadingMode,
 ) -> (Vec<[u32; 4]>, usize) {
+    render_all(r, camera, &[mesh], shading)
+}
+
+fn render_all(
+    r: &mut Renderer,
+    camera: &Camera,
+    meshes: &[DrawMesh<'_>],
+    shading: ShadingMode,
+) -> (Vec<[u32; 4]>, usize) {
     let lighting = Lighting {
         ambient: Vec3::splat(0.2),
         lights: vec![Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::ONE)],
@@ -57,7 +66,7 @@ fn render(
         cull_backfaces: true,
         ..Settings::default()
     };
-    let frame = r.render(camera, &lighting, &[mesh], &settings).unwrap();
+    let frame = r.render(camera, &lighting, meshes, &settings).unwrap();
     let bits = frame.pixels().iter().map(|p| p.map(f32::to_bits)).collect();
     (bits, r.stats().triangles_drawn)
 }
@@ -104,6 +113,76 @@ fn culling_clusters_keeps_every_bit_of_the_image() {
     // patch seen from below is all back faces).
     assert!(passed_over > 1000, "{passed_over} clusters passed over");
     assert_eq!(drawn, 27);
+}
+
+/// `g`'s mesh, with its clusters `c` where `on`.
+fn with<'a>(g: &'a Geo, c: &'a [ClusterBounds], on: bool) -> DrawMesh<'a> {
+    DrawMesh {
+        clusters: on.then_some(c),
+        ..g.mesh()
+    }
+}
+
+/// Two meshes in one frame, clusters on one of them or on both: each mesh's clusters and
+/// vertex blocks are its own (offsets into the frame's buffers), so every bit is as without.
+#[test]
+fn clusters_of_several_meshes_keep_every_bit() {
+    let sphere = uv_sphere(384, Material::grey(0.1, 0.6, 0.4, 30.0));
+    let mut patch = wavy_patch(60);
+    // The patch in front of the sphere, lower: both seen, one hiding part of the other.
+    for p in &mut patch.positions {
+        *p = *p * 0.8 + Vec3::new(0.3, -0.6, 0.9);
+    }
+    let (cs, cp) = (
+        ClusterBounds::of_triangles(&sphere.positions, &sphere.triangles),
+        ClusterBounds::of_triangles(&patch.positions, &patch.triangles),
+    );
+    let mut r = Renderer::new();
+    for (k, eye) in [Vec3::new(0.0, 1.0, 3.0), Vec3::new(-2.0, 0.5, 2.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let camera = Camera {
+            eye,
+            target: Vec3::ZERO,
+            fov_y_deg: 60.0,
+            ..Camera::default()
+        };
+        for shading in [ShadingMode::Phong, ShadingMode::Gouraud] {
+            // Each clustered frame right after a frame from another eye, so that a vertex the
+            // vertex stage missed (a wrong mesh's block flags, say) holds a wrong position.
+            let poison = Camera {
+                eye: Vec3::new(4.0, -3.0, 1.0),
+                ..camera
+            };
+            let clustered = [(true, true), (true, false), (false, true)].map(|(a, b)| {
+                render_all(&mut r, &poison, &[patch.mesh(), sphere.mesh()], shading);
+                render_all(
+                    &mut r,
+                    &camera,
+                    &[with(&patch, &cp, b), with(&sphere, &cs, a)],
+                    shading,
+                )
+            });
+            let plain = render_all(
+                &mut r,
+                &camera,
+                &[with(&patch, &cp, false), with(&sphere, &cs, false)],
+                shading,
+            );
+            assert!(plain.1 > 1000, "eye {k}: {} triangles drawn", plain.1);
+            for (i, c) in clustered.iter().enumerate() {
+                assert_eq!(
+                    c.1, plain.1,
+                    "eye {k} {shading:?} case {i}: triangles drawn"
+                );
+                assert!(
+                    c.0 == plain.0,
+                    "eye {k} {shading:?} case {i}: the images differ"
+                );
+            }
+        }
+    }
 }
 
 #[test]
