@@ -1066,8 +1066,8 @@ impl Sink<'_, '_> {
     #[inline(always)]
     fn background4(&mut self, k: usize, ids: &[u32; GROUP]) {
         if let Some(px) = &mut self.pixels {
-            let lanes = (0..GROUP).fold(0, |m, l| m | u8::from(ids[l] == EMPTY) << l);
-            px.out.put4(px.at(k), [self.background; GROUP], lanes);
+            px.out
+                .put4(px.at(k), [self.background; GROUP], empty_lanes(ids));
         }
     }
 
@@ -1091,8 +1091,11 @@ impl Sink<'_, '_> {
         if let Some(px) = &mut self.pixels {
             let t = transpose4([c[0], c[1], c[2], Vec4::ONE]);
             let cols = [t.x_axis, t.y_axis, t.z_axis, t.w_axis];
-            let lanes = (0..GROUP).fold(0, |m, l| m | u8::from(ids[l] != EMPTY) << l);
-            px.out.put4(px.at(k), cols.map(|c| c.to_array()), lanes);
+            px.out.put4(
+                px.at(k),
+                cols.map(|c| c.to_array()),
+                !empty_lanes(ids) & 0b1111,
+            );
         } else {
             let out: &mut [Vec3; GROUP] = (&mut self.color[k..k + GROUP]).try_into().unwrap();
             for lane in 0..GROUP {
@@ -1102,6 +1105,14 @@ impl Sink<'_, '_> {
             }
         }
     }
+}
+
+/// Bit `l` set where sample `l` of a group is empty: one SIMD comparison.
+#[inline]
+fn empty_lanes(ids: &[u32; GROUP]) -> u8 {
+    let ids = wide::u32x4::new(*ids);
+    let empty: wide::i32x4 = bytemuck::cast(ids.cmp_eq(wide::u32x4::splat(EMPTY)));
+    empty.move_mask() as u8
 }
 
 /// Finds room for a group starting at sample `start` with `cache`'s material: the second half
@@ -1332,5 +1343,26 @@ pub(super) fn resolve_tile(
             let c = (sum + bg * n_bg as f32) * inv;
             out[py * width + px] = [c.x, c.y, c.z, covered as f32 * inv];
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{EMPTY, GROUP, empty_lanes};
+
+    #[test]
+    fn empty_lanes_are_the_empty_samples_bit_by_bit() {
+        for mask in 0..16u8 {
+            let ids: [u32; GROUP] = std::array::from_fn(|l| {
+                if mask & (1 << l) != 0 {
+                    EMPTY
+                } else {
+                    l as u32 * 7
+                }
+            });
+            assert_eq!(empty_lanes(&ids), mask, "{ids:?}");
+        }
+        // Ids next to EMPTY are not empty.
+        assert_eq!(empty_lanes(&[EMPTY - 1, 0, u32::MAX - 1, 1 << 31]), 0);
     }
 }
