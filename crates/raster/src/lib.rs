@@ -201,7 +201,8 @@ pub struct DrawMesh<'a> {
     /// them, a frame that culls back faces passes over a cluster that faces away from the eye
     /// without loading its corners (on a closed mesh seen from outside, half its triangles or
     /// more), and transforms only the vertices that the other clusters use. Bounds of other
-    /// positions or triangles would pass over the wrong ones; a slice of the wrong length is an
+    /// positions or triangles would pass over the wrong clusters and leave vertices that are
+    /// drawn untransformed (a wrong image, never a panic); a slice of the wrong length is an
     /// error. Ignored for whole polygons.
     pub clusters: Option<&'a [ClusterBounds]>,
 }
