@@ -7,8 +7,8 @@
 //! against a correctly rounded power, and it is several times faster than libm's `powf`. A
 //! power that would come out below the smallest normal `f32` (`2^-126`) is `+0` instead: `x` is
 //! compared with the smallest `x` whose power is normal ([`normal_from`]), and the multiplies
-//! are done only above it (a multiply with a subnormal result costs a microcode assist of about
-//! 150 cycles on x86; with them pass 2 of the 1M-sphere frame took 8 % longer). Other exponents
+//! are done only above it (a multiply with a subnormal result takes a microcode assist on x86;
+//! with them pass 2 of the 1M-sphere and low-poly frames took 3 % longer). Other exponents
 //! use `powf`, except where the power is certainly zero (see [`powf`]). `x^0 = 1` for every `x`,
 //! including 0, as with `powf`.
 
