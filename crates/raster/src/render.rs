@@ -242,6 +242,8 @@ pub struct Renderer {
     times: StageTimes,
     tile_px: Option<(u32, u32)>,
     info: Vec<MeshInfo>,
+    /// Per mesh: the one material of all its faces, if they share one.
+    uniform: Vec<Option<u32>>,
     slots: Vec<Slot>,
     verts: Vec<ScreenVert>,
     vert_colors: Vec<Vec3A>,
@@ -403,7 +405,7 @@ impl Renderer {
         camera.validate()?;
         lighting.validate().map_err(RasterError::Lighting)?;
         let grid = self.grid(settings)?;
-        let prims = validate_meshes(meshes)?;
+        let prims = validate_meshes(meshes, &mut self.uniform)?;
         validate_surfaces(meshes, surfaces)?;
 
         let aspect = settings.width as f32 / settings.height as f32;
@@ -423,7 +425,7 @@ impl Renderer {
         let (mut nv, mut np, mut nf, mut nc) = (0usize, 0usize, 0usize, 0usize);
         let (mut nclusters, mut nblocks) = (0usize, 0usize);
         for (m, mesh) in meshes.iter().enumerate() {
-            let uniform = uniform_material(mesh);
+            let uniform = self.uniform[m];
             let corner = (!count
                 && mode == ShadingMode::Gouraud
                 && uniform.is_none()
@@ -674,7 +676,7 @@ impl Renderer {
         if gouraud {
             let used = &self.used;
             for (mesh, info) in meshes.iter().zip(&self.info) {
-                if let Some(m) = uniform_material(mesh) {
+                if let Some(m) = info.uniform {
                     let material = &mesh.materials[m as usize];
                     let out = &mut self.vert_colors
                         [info.vert_base..info.vert_base + mesh.positions.len()];
@@ -925,13 +927,22 @@ fn primitive_count(mesh: &DrawMesh<'_>) -> usize {
     }
 }
 
-/// The one material of a mesh whose faces all share it.
-fn uniform_material(mesh: &DrawMesh<'_>) -> Option<u32> {
-    let first = *mesh.face_materials.first()?;
-    mesh.face_materials
-        .par_iter()
-        .all(|&m| m == first)
-        .then_some(first)
+/// One pass over a mesh's face materials: the largest index and, if every face has the same
+/// one, that material. Both come from this one scan (a 1M-triangle mesh's indices are 4 MB,
+/// read once a frame); each chunk's fold compiles to vector maxima and xors.
+fn scan_face_materials(face_materials: &[u32]) -> (u32, Option<u32>) {
+    let Some(&first) = face_materials.first() else {
+        return (0, None);
+    };
+    let (max, differ) = face_materials
+        .par_chunks(1 << 16)
+        .map(|c| {
+            c.iter().fold((0, 0), |(max, differ), &m| {
+                (max.max(m), differ | (m ^ first))
+            })
+        })
+        .reduce(|| (0, 0), |a, b| (a.0.max(b.0), a.1 | b.1));
+    (max, (differ == 0).then_some(first))
 }
 
 /// Per face: the sum and count of its corners' vertex colours (empty without colours).
@@ -970,7 +981,12 @@ fn face_tints(mesh: &DrawMesh<'_>, accum: &mut Vec<(Vec3, u32)>) {
 
 /// Length checks (O(1) per slice, O(faces) for the material indices); primitive indices are
 /// checked where they are read, in the setup stage.
-fn validate_meshes(meshes: &[DrawMesh<'_>]) -> Result<usize, RasterError> {
+/// Fills `uniform` with each mesh's one material, if its faces share one.
+fn validate_meshes(
+    meshes: &[DrawMesh<'_>],
+    uniform: &mut Vec<Option<u32>>,
+) -> Result<usize, RasterError> {
+    uniform.clear();
     let mut total = 0usize;
     for (m, mesh) in meshes.iter().enumerate() {
         let len = |what, expected, found| {
@@ -1022,10 +1038,10 @@ fn validate_meshes(meshes: &[DrawMesh<'_>]) -> Result<usize, RasterError> {
         }
         let nm = mesh.materials.len();
         let too_big = |i: &u32| *i as usize >= nm;
-        if mesh
-            .face_materials
-            .par_chunks(1 << 16)
-            .any(|c| c.iter().any(too_big))
+        let (max, one) = scan_face_materials(mesh.face_materials);
+        uniform.push(one);
+        if !mesh.face_materials.is_empty()
+            && max as usize >= nm
             && let Some(f) = mesh.face_materials.iter().position(too_big)
         {
             let bad = mesh.face_materials[f];
@@ -1784,4 +1800,26 @@ fn polygon_into_tile(
                 }
             }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::scan_face_materials;
+
+    /// The largest index and the shared one, with the odd face in any of several chunks.
+    #[test]
+    fn face_materials_scanned_once() {
+        assert_eq!(scan_face_materials(&[]), (0, None));
+        assert_eq!(scan_face_materials(&[0]), (0, Some(0)));
+        let n = 3 << 16;
+        let mut m = vec![2u32; n];
+        assert_eq!(scan_face_materials(&m), (2, Some(2)));
+        for at in [0, 1, (1 << 16) - 1, 1 << 16, n / 2, n - 1] {
+            m[at] = 7;
+            assert_eq!(scan_face_materials(&m), (7, None), "7 at {at}");
+            m[at] = 1;
+            assert_eq!(scan_face_materials(&m), (2, None), "1 at {at}");
+            m[at] = 2;
+        }
+    }
 }
