@@ -1126,43 +1126,23 @@ fn setup_chunk(ch: &mut Chunk, f: &Frame<'_, '_>) {
     }
 }
 
-/// The first triangle of `t..end` that [`setup_triangles`] must look at: one that may be
-/// drawn, needs clipping or has an index out of range. The others, back faces and triangles
-/// of no area (three in four of the 1M-triangle sphere), are passed over here, in a loop small
-/// enough to keep its values in registers (in the setup loop they cost 80 instructions each,
-/// a quarter of them spills).
-#[inline]
-fn next_candidate(
-    triangles: &[[u32; 3]],
-    source_face: &[u32],
-    verts: &[ScreenVert],
-    nf: usize,
-    cull: bool,
-    mut t: usize,
-    end: usize,
-) -> usize {
-    let (triangles, source_face) = (&triangles[..end], &source_face[..end]);
-    while t < end {
-        let [i, j, k] = triangles[t];
-        let (Some(a), Some(b), Some(c)) = (
-            verts.get(i as usize),
-            verts.get(j as usize),
-            verts.get(k as usize),
-        ) else {
-            return t;
-        };
-        if source_face[t] as usize >= nf || a.needs_clip() || b.needs_clip() || c.needs_clip() {
-            return t;
-        }
-        let o = orient((a.x, a.y), (b.x, b.y), (c.x, c.y));
-        if o != 0 && !(cull && o > 0) {
-            return t;
-        }
-        t += 1;
+/// The error of a triangle with a corner index out of range (its first such index).
+#[cold]
+fn index_error(mesh: usize, t: usize, tri: [u32; 3], nv: usize) -> RasterError {
+    let bad = tri.into_iter().find(|&i| i as usize >= nv).unwrap_or(0);
+    RasterError::Index {
+        mesh,
+        what: "triangle",
+        element: t,
+        index: u64::from(bad),
+        len: nv,
     }
-    end
 }
 
+/// The triangles of one chunk: culled, clipped when a corner needs it, and binned (or handed
+/// to the blend pass). One loop for every triangle of a cluster that may face the eye; what
+/// is rare (clipping, blending, errors) is out of line, so that the loop keeps its values in
+/// registers.
 fn setup_triangles(
     ch: &mut Chunk,
     f: &Frame<'_, '_>,
@@ -1174,6 +1154,7 @@ fn setup_triangles(
     let nv = mesh.positions.len();
     let nf = mesh.face_normals.len();
     let verts = &f.verts[info.vert_base..info.vert_base + nv];
+    let used = f.used.map(|u| &u[info.vert_base..info.vert_base + nv]);
     let cull = f.settings.cull_backfaces;
     let grid = f.grid;
     // Per material: blended (its triangles go to the blend pass, not to the bins).
@@ -1184,10 +1165,17 @@ fn setup_triangles(
         .flatten()
         .map(|s| s.opacity)
         .filter(|o| o.iter().any(Option::is_some));
-    let perspective = f.settings.interpolation == Interpolation::Perspective;
+    let blended = |face: u32| {
+        opacity.is_some_and(|o| {
+            let mat = mesh.face_materials[face as usize] as usize;
+            o.get(mat).is_some_and(Option::is_some)
+        })
+    };
     let facing = info
         .cluster_base
         .map(|(cb, _)| &f.facing[cb..cb + triangles.len().div_ceil(CLUSTER_TRIANGLES)]);
+    let (triangles, source_face) = (&triangles[..ch.end], &source_face[..ch.end]);
+    let mut drawn = 0;
     let mut next = ch.start;
     // The end of the triangles to look at one by one: the rest of the chunk, or of a cluster
     // that may face the eye (as the vertex stage found, looked up when `next` enters it).
@@ -1204,42 +1192,31 @@ fn setup_triangles(
                 }
             }
         }
-        let t = next_candidate(triangles, source_face, verts, nf, cull, next, run_end);
-        if t == run_end {
-            next = run_end;
-            continue;
-        }
-        next = t + 1;
-        let tri = triangles[t];
-        if let Some(&bad) = tri.iter().find(|&&i| i as usize >= nv) {
-            return Err(RasterError::Index {
-                mesh: ch.mesh,
-                what: "triangle",
-                element: t,
-                index: u64::from(bad),
-                len: nv,
-            });
-        }
-        if source_face[t] as usize >= nf {
+        let t = next;
+        next += 1;
+        let (tri, face) = (triangles[t], source_face[t]);
+        let (Some(&a), Some(&b), Some(&c)) = (
+            verts.get(tri[0] as usize),
+            verts.get(tri[1] as usize),
+            verts.get(tri[2] as usize),
+        ) else {
+            return Err(index_error(ch.mesh, t, tri, nv));
+        };
+        if face as usize >= nf {
             return Err(RasterError::Index {
                 mesh: ch.mesh,
                 what: "source_face of triangle",
                 element: t,
-                index: u64::from(source_face[t]),
+                index: u64::from(face),
                 len: nf,
             });
         }
         let id = info.prim_base + t as u32;
-        let blended = opacity.is_some_and(|o| {
-            let mat = mesh.face_materials[source_face[t] as usize] as usize;
-            o.get(mat).is_some_and(Option::is_some)
-        });
-        let [a, b, c] = crate::map3(tri, |i| verts[i as usize]);
         if a.needs_clip() || b.needs_clip() || c.needs_clip() {
-            if clip_triangle(ch, f, mesh, tri, id, blended) {
-                mark_used(f, info.vert_base, tri);
-                mark_face(f, info.face_base + source_face[t] as usize);
-                ch.drawn += 1;
+            if clip_triangle(ch, f, mesh, tri, id, blended(face)) {
+                mark_used(used, tri);
+                mark_face(f, info.face_base + face as usize);
+                drawn += 1;
             }
             continue;
         }
@@ -1257,26 +1234,45 @@ fn setup_triangles(
         ) else {
             continue;
         };
-        if blended {
-            let v = blend::corners([a, b, c], perspective);
-            let p = tri.map(|i| mesh.positions[i as usize]);
-            ch.blend.push(blend::BlendTri::new(f, v, id, p, bounds));
+        if blended(face) {
+            blend_triangle(ch, f, mesh, [a, b, c], tri, id, bounds);
         } else {
             bin(ch, &grid, bounds, id);
         }
-        mark_used(f, info.vert_base, tri);
-        mark_face(f, info.face_base + source_face[t] as usize);
-        ch.drawn += 1;
+        mark_used(used, tri);
+        mark_face(f, info.face_base + face as usize);
+        drawn += 1;
     }
+    ch.drawn += drawn;
     Ok(())
 }
 
-/// Gouraud: the vertices of a drawn triangle need their colours.
+/// A blended triangle goes to the blend pass with its corners and positions.
+#[cold]
+#[inline(never)]
+fn blend_triangle(
+    ch: &mut Chunk,
+    f: &Frame<'_, '_>,
+    mesh: &DrawMesh<'_>,
+    corners: [ScreenVert; 3],
+    tri: [u32; 3],
+    id: u32,
+    bounds: (i32, i32, i32, i32),
+) {
+    let perspective = f.settings.interpolation == Interpolation::Perspective;
+    let v = blend::corners(corners, perspective);
+    let p = tri.map(|i| mesh.positions[i as usize]);
+    ch.blend.push(blend::BlendTri::new(f, v, id, p, bounds));
+}
+
+/// Gouraud: the vertices of a drawn triangle (the mesh's flags) need their colours.
 #[inline]
-fn mark_used(f: &Frame<'_, '_>, base: usize, tri: [u32; 3]) {
-    if let Some(used) = f.used {
+fn mark_used(used: Option<&[AtomicU8]>, tri: [u32; 3]) {
+    if let Some(used) = used {
         for v in tri {
-            used[base + v as usize].store(1, Ordering::Relaxed);
+            if let Some(u) = used.get(v as usize) {
+                u.store(1, Ordering::Relaxed);
+            }
         }
     }
 }

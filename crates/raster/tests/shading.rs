@@ -495,10 +495,33 @@ fn errors_name_the_problem() {
             e,
             RasterError::Index {
                 mesh: 1,
+                what: "triangle",
                 element: 0,
                 index: 7,
                 len: 3,
-                ..
+            }
+        ),
+        "{e}"
+    );
+
+    let two = [[0u32, 1, 2], [0, 1, 2]];
+    let mesh = DrawMesh {
+        primitives: Primitives::Triangles {
+            triangles: &two,
+            source_face: &[0, 5],
+        },
+        ..geo.mesh()
+    };
+    let e = r.render(&camera, &lighting, &[mesh], &s).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            RasterError::Index {
+                mesh: 0,
+                what: "source_face of triangle",
+                element: 1,
+                index: 5,
+                len: 1,
             }
         ),
         "{e}"
