@@ -645,11 +645,15 @@ pub(super) fn shade_tile(
         color.resize(n, Vec3::ZERO);
     }
     let bg = f.settings.background;
-    let mut color = Sink {
-        color,
-        pixels,
-        background: [bg.x, bg.y, bg.z, 0.0],
+    let (pixels, place) = match pixels {
+        Some(p) => (Some(p.out), p.place),
+        None => (None, Place::default()),
     };
+    let place = &Place {
+        background: [bg.x, bg.y, bg.z, 0.0],
+        ..place
+    };
+    let mut color = Sink { color, pixels };
     let color = &mut color;
     let mode = f.settings.shading;
     let batched = f.batch && mode == ShadingMode::Phong;
@@ -664,19 +668,19 @@ pub(super) fn shade_tile(
             g0 += GROUP;
             if g0 > row_end {
                 // A row whose width is not a multiple of four: its last samples one by one.
-                shaded += shade_samples(f, caches, gbuf, color, ids, zpq, start..row_end);
+                shaded += shade_samples(f, caches, gbuf, color, place, ids, zpq, start..row_end);
                 continue;
             }
             let gid: &[u32; GROUP] = ids[start..g0].try_into().unwrap();
             let id = gid[0];
             let uniform = *gid == [id; GROUP];
             if uniform && id == EMPTY {
-                color.background4(start, gid);
+                color.background4(place, start, gid);
                 continue;
             }
             if !uniform {
                 // The empty samples of an edge group, now: the paths below store the others.
-                color.background4(start, gid);
+                color.background4(place, start, gid);
             }
             // Forward Phong: the points are in the G-buffer, one vector a sample.
             if batched
@@ -708,7 +712,7 @@ pub(super) fn shade_tile(
             // Shaded forward in pass 1 (untextured Gouraud): the colours are in `zpq.yzw`.
             if uniform && id == FORWARD {
                 let t = transpose4(*za);
-                color.put4(start, &stored4([t.y_axis, t.z_axis, t.w_axis]), gid);
+                color.put4(place, start, &stored4([t.y_axis, t.z_axis, t.w_axis]), gid);
                 continue;
             }
             if uniform && id < GBUFFER {
@@ -738,7 +742,7 @@ pub(super) fn shade_tile(
                         }
                         ShadingMode::Gouraud => {
                             let c = stored4(lerp3x4(&cache.c4, b1, b2));
-                            color.put4(start, &c, gid);
+                            color.put4(place, start, &c, gid);
                             shaded += GROUP;
                             continue;
                         }
@@ -750,15 +754,15 @@ pub(super) fn shade_tile(
                 shaded += gid.iter().filter(|&&i| i < FORWARD).count();
                 continue;
             }
-            if batched && shade_mapped(f, caches, &mut mapped, color, ids, gid, za, start) {
+            if batched && shade_mapped(f, caches, &mut mapped, color, place, ids, gid, za, start) {
                 shaded += gid.iter().filter(|&&i| i != EMPTY).count();
                 continue;
             }
-            shaded += shade_samples(f, caches, gbuf, color, ids, zpq, start..g0);
+            shaded += shade_samples(f, caches, gbuf, color, place, ids, zpq, start..g0);
         }
     }
 
-    shade_mapped_batch(f, &mut mapped, color, ids);
+    shade_mapped_batch(f, &mut mapped, color, place, ids);
     // Shade: a batch's missing second group repeats the first, so that it computes finite
     // values; lanes of empty samples hold a neighbour's point (see `gather_lanes`).
     for (b, g) in gathered[..nb].iter_mut().enumerate() {
@@ -794,7 +798,12 @@ pub(super) fn shade_tile(
                 Vec4::from_slice(&colors[c][lane..lane + GROUP])
             }));
             let start = start as usize;
-            color.put4(start, &c, ids[start..start + GROUP].try_into().unwrap());
+            color.put4(
+                place,
+                start,
+                &c,
+                ids[start..start + GROUP].try_into().unwrap(),
+            );
         }
     }
     shaded
@@ -862,6 +871,7 @@ fn shade_mapped<'m>(
     caches: &mut [ShadeCache; CACHE_WAYS],
     batch: &mut MappedBatch<'m>,
     color: &mut Sink<'_, '_>,
+    place: &Place,
     ids: &[u32],
     gid: &[u32; GROUP],
     za: &[Vec4; GROUP],
@@ -880,7 +890,7 @@ fn shade_mapped<'m>(
     batch.start[g] = start;
     batch.groups += 1;
     if batch.groups == 2 {
-        shade_mapped_batch(f, batch, color, ids);
+        shade_mapped_batch(f, batch, color, place, ids);
     }
     true
 }
@@ -899,6 +909,7 @@ fn shade_mapped_batch(
     f: &Frame<'_, '_>,
     batch: &mut MappedBatch<'_>,
     color: &mut Sink<'_, '_>,
+    place: &Place,
     ids: &[u32],
 ) {
     let groups = batch.groups;
@@ -961,6 +972,7 @@ fn shade_mapped_batch(
             Vec4::select(finite, c[ch].min(cap), Vec4::ZERO) + e
         });
         color.put4(
+            place,
             start,
             &stored4(c),
             ids[start..start + GROUP].try_into().unwrap(),
@@ -977,6 +989,7 @@ fn shade_samples(
     caches: &mut [ShadeCache; CACHE_WAYS],
     gbuf: &GBuffer,
     color: &mut Sink<'_, '_>,
+    place: &Place,
     ids: &[u32],
     zpq: &[Vec4],
     range: std::ops::Range<usize>,
@@ -985,15 +998,15 @@ fn shade_samples(
     for k in range {
         let (id, a) = (ids[k], zpq[k]);
         match id {
-            EMPTY => color.background(k),
-            FORWARD => color.put(k, stored(Vec3::new(a.y, a.z, a.w))),
+            EMPTY => color.background(place, k),
+            FORWARD => color.put(place, k, stored(Vec3::new(a.y, a.z, a.w))),
             GBUFFER.. => {
                 shaded += 1;
-                color.put(k, stored(shade_gbuffer(f, gbuf, id, k)));
+                color.put(place, k, stored(shade_gbuffer(f, gbuf, id, k)));
             }
             _ => {
                 shaded += 1;
-                color.put(k, stored(caches[way(id)].shade(f, id, a)));
+                color.put(place, k, stored(caches[way(id)].shade(f, id, a)));
             }
         }
     }
@@ -1004,12 +1017,7 @@ fn shade_samples(
 /// tile is pixel `(k / tw) width + px0 + k % tw` of `out`.
 pub(super) struct Pixels<'o> {
     out: crate::stream::Pixels<'o>,
-    width: usize,
-    px0: usize,
-    tw: usize,
-    /// `log2 tw` where the tile's width is a power of two (all but the last column's are, by
-    /// default): a shift instead of a division.
-    shift: Option<u32>,
+    place: Place,
 }
 
 impl<'o> Pixels<'o> {
@@ -1018,13 +1026,34 @@ impl<'o> Pixels<'o> {
         let tw = tile.width();
         Self {
             out: crate::stream::Pixels::new(out),
-            width,
-            px0: tile.x0 as usize,
-            tw,
-            shift: tw.is_power_of_two().then(|| tw.trailing_zeros()),
+            place: Place {
+                width,
+                px0: tile.x0 as usize,
+                tw,
+                shift: tw.is_power_of_two().then(|| tw.trailing_zeros()),
+                background: [0.0; 4],
+            },
         }
     }
+}
 
+/// Where a tile's samples go in its band of the framebuffer, and the pixel of an empty one.
+/// Apart from the [`Sink`] and passed by shared reference: behind the sink's `&mut`, which
+/// the out-of-line paths of pass 2 take, its fields were copied from one stack slot to
+/// another at every group.
+#[derive(Clone, Copy, Debug, Default)]
+struct Place {
+    width: usize,
+    px0: usize,
+    tw: usize,
+    /// `log2 tw` where the tile's width is a power of two (all but the last column's are, by
+    /// default): a shift instead of a division.
+    shift: Option<u32>,
+    /// The pixel of an empty sample.
+    background: [f32; 4],
+}
+
+impl Place {
     /// The pixel of sample `k`.
     #[inline]
     fn at(&self, k: usize) -> usize {
@@ -1041,22 +1070,20 @@ impl<'o> Pixels<'o> {
 
 /// Where pass 2 puts a sample's colour: the tile's colour buffer, or (with one sample per
 /// pixel and nothing blended, where the resolve would be a copy) the tile's pixels in the
-/// framebuffer, streamed, alpha 1, and there the background, alpha 0, at the empty samples.
+/// framebuffer at their [`Place`], streamed, alpha 1, and there the background, alpha 0, at
+/// the empty samples.
 struct Sink<'a, 'o> {
     color: &'a mut Vec<Vec3>,
-    pixels: Option<Pixels<'o>>,
-    /// The pixel of an empty sample.
-    background: [f32; 4],
+    pixels: Option<crate::stream::Pixels<'o>>,
 }
 
 impl Sink<'_, '_> {
     /// Empty sample `k`: the background in the tile's pixels (the resolve counts it
     /// otherwise).
     #[inline]
-    fn background(&mut self, k: usize) {
+    fn background(&mut self, at: &Place, k: usize) {
         if let Some(px) = &mut self.pixels {
-            let i = px.at(k);
-            px.out.put(i, self.background);
+            px.put(at.at(k), at.background);
         }
     }
 
@@ -1064,20 +1091,16 @@ impl Sink<'_, '_> {
     // Once per group at the edges of what is drawn, and for every empty group.
     #[allow(clippy::inline_always)]
     #[inline(always)]
-    fn background4(&mut self, k: usize, ids: &[u32; GROUP]) {
+    fn background4(&mut self, at: &Place, k: usize, ids: &[u32; GROUP]) {
         if let Some(px) = &mut self.pixels {
-            px.out
-                .put4(px.at(k), [self.background; GROUP], empty_lanes(ids));
+            px.put4(at.at(k), [at.background; GROUP], empty_lanes(ids));
         }
     }
 
     #[inline]
-    fn put(&mut self, k: usize, c: Vec3) {
+    fn put(&mut self, at: &Place, k: usize, c: Vec3) {
         match &mut self.pixels {
-            Some(px) => {
-                let i = px.at(k);
-                px.out.put(i, [c.x, c.y, c.z, 1.0]);
-            }
+            Some(px) => px.put(at.at(k), [c.x, c.y, c.z, 1.0]),
             None => self.color[k] = c,
         }
     }
@@ -1087,12 +1110,12 @@ impl Sink<'_, '_> {
     // Once per group on every path of pass 2; as a call its colours went through memory.
     #[allow(clippy::inline_always)]
     #[inline(always)]
-    fn put4(&mut self, k: usize, c: &[Vec4; 3], ids: &[u32; GROUP]) {
+    fn put4(&mut self, at: &Place, k: usize, c: &[Vec4; 3], ids: &[u32; GROUP]) {
         if let Some(px) = &mut self.pixels {
             let t = transpose4([c[0], c[1], c[2], Vec4::ONE]);
             let cols = [t.x_axis, t.y_axis, t.z_axis, t.w_axis];
-            px.out.put4(
-                px.at(k),
+            px.put4(
+                at.at(k),
                 cols.map(|c| c.to_array()),
                 !empty_lanes(ids) & 0b1111,
             );
