@@ -31,6 +31,15 @@ impl<'a> Pixels<'a> {
         Self { px, aligned }
     }
 
+    /// The same pixels, borrowed for a shorter while.
+    #[inline]
+    pub(crate) fn reborrow(&mut self) -> Pixels<'_> {
+        Pixels {
+            px: &mut *self.px,
+            aligned: self.aligned,
+        }
+    }
+
     /// `px[i] = v`, streamed.
     ///
     /// # Panics

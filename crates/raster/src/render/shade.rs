@@ -640,6 +640,9 @@ pub(super) fn shade_tile(
         gbuf,
         ..
     } = s;
+    // Read only, as slices: behind the `&mut Vec`s their pointers were loaded at every group.
+    let (zpq, ids) = (&zpq[..n], &ids[..n]);
+    let gbuf = &*gbuf;
     // Only covered samples are written and read: the buffers are not cleared between tiles.
     if pixels.is_none() && color.len() < n {
         color.resize(n, Vec3::ZERO);
@@ -668,7 +671,16 @@ pub(super) fn shade_tile(
             g0 += GROUP;
             if g0 > row_end {
                 // A row whose width is not a multiple of four: its last samples one by one.
-                shaded += shade_samples(f, caches, gbuf, color, place, ids, zpq, start..row_end);
+                shaded += shade_samples(
+                    f,
+                    caches,
+                    gbuf,
+                    color.reborrow(),
+                    place,
+                    ids,
+                    zpq,
+                    start..row_end,
+                );
                 continue;
             }
             let gid: &[u32; GROUP] = ids[start..g0].try_into().unwrap();
@@ -754,15 +766,36 @@ pub(super) fn shade_tile(
                 shaded += gid.iter().filter(|&&i| i < FORWARD).count();
                 continue;
             }
-            if batched && shade_mapped(f, caches, &mut mapped, color, place, ids, gid, za, start) {
+            if batched
+                && shade_mapped(
+                    f,
+                    caches,
+                    &mut mapped,
+                    color.reborrow(),
+                    place,
+                    ids,
+                    gid,
+                    za,
+                    start,
+                )
+            {
                 shaded += gid.iter().filter(|&&i| i != EMPTY).count();
                 continue;
             }
-            shaded += shade_samples(f, caches, gbuf, color, place, ids, zpq, start..g0);
+            shaded += shade_samples(
+                f,
+                caches,
+                gbuf,
+                color.reborrow(),
+                place,
+                ids,
+                zpq,
+                start..g0,
+            );
         }
     }
 
-    shade_mapped_batch(f, &mut mapped, color, place, ids);
+    shade_mapped_batch(f, &mut mapped, color.reborrow(), place, ids);
     // Shade: a batch's missing second group repeats the first, so that it computes finite
     // values; lanes of empty samples hold a neighbour's point (see `gather_lanes`).
     for (b, g) in gathered[..nb].iter_mut().enumerate() {
@@ -870,7 +903,7 @@ fn shade_mapped<'m>(
     f: &Frame<'_, 'm>,
     caches: &mut [ShadeCache; CACHE_WAYS],
     batch: &mut MappedBatch<'m>,
-    color: &mut Sink<'_, '_>,
+    color: Sink<'_, '_>,
     place: &Place,
     ids: &[u32],
     gid: &[u32; GROUP],
@@ -908,7 +941,7 @@ fn shade_mapped<'m>(
 fn shade_mapped_batch(
     f: &Frame<'_, '_>,
     batch: &mut MappedBatch<'_>,
-    color: &mut Sink<'_, '_>,
+    mut color: Sink<'_, '_>,
     place: &Place,
     ids: &[u32],
 ) {
@@ -988,7 +1021,7 @@ fn shade_samples(
     f: &Frame<'_, '_>,
     caches: &mut [ShadeCache; CACHE_WAYS],
     gbuf: &GBuffer,
-    color: &mut Sink<'_, '_>,
+    mut color: Sink<'_, '_>,
     place: &Place,
     ids: &[u32],
     zpq: &[Vec4],
@@ -1078,6 +1111,17 @@ struct Sink<'a, 'o> {
 }
 
 impl Sink<'_, '_> {
+    /// The same sink for a call: the callee gets its own copy of the fields, so that the
+    /// caller's stay in registers (behind a `&mut Sink`, pass 2's loop copied them from slot
+    /// to slot at every group).
+    #[inline]
+    fn reborrow(&mut self) -> Sink<'_, '_> {
+        Sink {
+            color: &mut *self.color,
+            pixels: self.pixels.as_mut().map(crate::stream::Pixels::reborrow),
+        }
+    }
+
     /// Empty sample `k`: the background in the tile's pixels (the resolve counts it
     /// otherwise).
     #[inline]
