@@ -684,39 +684,32 @@ impl Renderer {
                         .enumerate()
                         .for_each(|(c, out)| {
                             let base = c * VERTEX_CHUNK;
-                            let mut pending = Pending::default();
                             let len = out.len();
-                            let mut put = |k: u32, c: Vec3| out[k as usize] = c.into();
+                            let mut put = |k: u32, c: Vec3A| out[k as usize] = c;
                             // The chunk's flags as one slice: the scan over the unused
                             // vertices (three in four of a 1M sphere's) is a load and a test.
                             let flags = &used[info.vert_base + base..][..len];
-                            for (i, _) in flags
+                            let lit = flags
                                 .iter()
                                 .enumerate()
                                 .filter(|(_, u)| u.load(Ordering::Relaxed) != 0)
-                            {
-                                let v = base + i;
-                                let col = mesh.colors.map_or(Vec3::ONE, |c| c[v]);
-                                let (p, n) = (mesh.positions[v], mesh.normals[v]);
-                                if !batch {
-                                    let c = shader.shade(
-                                        &tinted(material, col),
-                                        p,
-                                        n.normalize_or_zero(),
-                                    );
-                                    put(i as u32, c);
-                                    continue;
+                                .map(|(i, _)| {
+                                    let v = base + i;
+                                    let col = mesh.colors.map(|c| c[v]);
+                                    (i as u32, mesh.positions[v], mesh.normals[v], col)
+                                });
+                            if !batch {
+                                for (i, p, n, col) in lit {
+                                    let m = tinted(material, col.unwrap_or(Vec3::ONE));
+                                    put(i, shader.shade(&m, p, n.normalize_or_zero()).into());
                                 }
-                                pending.push(
-                                    lighting,
-                                    shader.eye,
-                                    (0, m),
-                                    material,
-                                    (i as u32, p, n, col),
-                                    &mut put,
-                                );
+                                return;
                             }
-                            pending.flush(lighting, shader.eye, &mut put);
+                            let mut pending = Pending::new(lighting, shader.eye, *material);
+                            for point in lit {
+                                pending.push(point, &mut put);
+                            }
+                            pending.flush(&mut put);
                         });
                 }
             }

@@ -455,62 +455,55 @@ const PENDING_BATCHES: usize = 16;
 
 /// Up to [`PENDING_BATCHES`] batches of [`LANES`] points of one material waiting for
 /// [`Lighting::shade_batches`], and the samples (or vertices) their colours go to.
-pub(super) struct Pending {
+pub(super) struct Pending<'l> {
+    lighting: &'l Lighting,
+    eye: Vec3,
     len: usize,
     slot: [[u32; LANES]; PENDING_BATCHES],
     points: [PointBatch; PENDING_BATCHES],
     colors: [[Lanes; 3]; PENDING_BATCHES],
     material: Material,
-    key: (u32, u32),
 }
 
-impl Default for Pending {
-    fn default() -> Self {
+impl<'l> Pending<'l> {
+    /// Nothing pending yet, for points of `material` lit by `lighting` and seen from `eye`.
+    pub(super) fn new(lighting: &'l Lighting, eye: Vec3, material: Material) -> Self {
         Self {
+            lighting,
+            eye,
             len: 0,
             slot: [[0; LANES]; PENDING_BATCHES],
             points: [PointBatch::default(); PENDING_BATCHES],
             colors: [[[0.0; LANES]; 3]; PENDING_BATCHES],
-            material: Material::default(),
-            key: (u32::MAX, u32::MAX),
+            material,
         }
     }
-}
 
-impl Pending {
-    /// Adds a point; shades and hands out the batches (`out(slot, colour)`) when they are
-    /// full or when the material changes.
+    /// Adds a point with its tint (`None`: untinted, 1); shades and hands out the batches
+    /// (`out(slot, colour)`) when they are full.
     #[inline]
     pub(super) fn push(
         &mut self,
-        lighting: &Lighting,
-        eye: Vec3,
-        key: (u32, u32),
-        material: &Material,
-        (slot, p, n, tint): (u32, Vec3, Vec3, Vec3),
-        out: &mut impl FnMut(u32, Vec3),
+        (slot, p, n, tint): (u32, Vec3, Vec3, Option<Vec3>),
+        out: &mut impl FnMut(u32, Vec3A),
     ) {
-        if key != self.key {
-            self.flush(lighting, eye, out);
-            self.key = key;
-            self.material = *material;
-        }
         let (b, i) = (self.len / LANES, self.len % LANES);
-        self.points[b].set(i, p, n, tint);
+        let points = &mut self.points[b];
+        let tint = tint.unwrap_or(Vec3::ONE);
+        for c in 0..3 {
+            points.p[c][i] = p[c];
+            points.n[c][i] = n[c];
+            points.tint[c][i] = tint[c];
+        }
         self.slot[b][i] = slot;
         self.len += 1;
         if self.len == LANES * PENDING_BATCHES {
-            self.flush(lighting, eye, out);
+            self.flush(out);
         }
     }
 
     /// Shades what is pending; a non-finite colour (from non-finite input) becomes black.
-    pub(super) fn flush(
-        &mut self,
-        lighting: &Lighting,
-        eye: Vec3,
-        out: &mut impl FnMut(u32, Vec3),
-    ) {
+    pub(super) fn flush(&mut self, out: &mut impl FnMut(u32, Vec3A)) {
         if self.len == 0 {
             return;
         }
@@ -524,15 +517,28 @@ impl Pending {
             }
         }
         let material = &self.material;
-        lighting.shade_batches(
-            eye,
+        self.lighting.shade_batches(
+            self.eye,
             &self.points[..nb],
             |p| (material, p),
             &mut self.colors[..nb],
         );
-        for (k, &slot) in self.slot.as_flattened()[..self.len].iter().enumerate() {
-            let c = PointBatch::lane(&self.colors[k / LANES], k % LANES);
-            out(slot, if c.is_finite() { c } else { Vec3::ZERO });
+        // Four lanes at a time, transposed to one vector a point (lane by lane, the colour
+        // took 37 instructions a vertex).
+        for (k, slot) in self.slot.as_flattened()[..self.len]
+            .chunks(GROUP)
+            .enumerate()
+        {
+            let (b, lane) = (k * GROUP / LANES, k * GROUP % LANES);
+            let c = map3([0, 1, 2], |ch| {
+                Vec4::from_slice(&self.colors[b][ch][lane..lane + GROUP])
+            });
+            let finite = c[0].is_finite_mask() & c[1].is_finite_mask() & c[2].is_finite_mask();
+            let c = c.map(|c| Vec4::select(finite, c, Vec4::ZERO));
+            let t = transpose4([c[0], c[1], c[2], Vec4::ZERO]);
+            for (&slot, v) in slot.iter().zip([t.x_axis, t.y_axis, t.z_axis, t.w_axis]) {
+                out(slot, Vec3A::from_vec4(v));
+            }
         }
         self.len = 0;
     }
@@ -1415,7 +1421,69 @@ pub(super) fn resolve_tile(
 
 #[cfg(test)]
 mod tests {
-    use super::{EMPTY, GROUP, empty_lanes};
+    use super::{EMPTY, GROUP, LANES, PENDING_BATCHES, Pending, empty_lanes};
+    use glam::{Vec3, Vec3A};
+    use illum_lighting::{Light, Lighting, Material, SpecularModel};
+
+    /// Every pushed point comes out once, with the scalar model's colour to the bit (black
+    /// where that is not finite), for counts that fill no batch, one, several and every one.
+    #[test]
+    fn pending_points_come_out_as_the_model_lights_them() {
+        let lighting = Lighting {
+            ambient: Vec3::splat(0.2),
+            lights: vec![Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::ONE)],
+            specular: SpecularModel::Blinn,
+        };
+        let (eye, m) = (Vec3::new(0.0, 0.0, 3.0), Material::default());
+        let point = |k: u32| {
+            let a = k as f32 * 0.37;
+            let p = Vec3::new(a.cos(), a.sin(), 0.1 * a);
+            // One point in 29 has no finite colour.
+            let p = if k % 29 == 5 { Vec3::NAN } else { p };
+            let tint = (k % 3 != 0).then(|| Vec3::new(0.5, 1.0, 0.25 * (k % 4) as f32));
+            (k * 3 + 1, p, p * (1.0 + (k % 5) as f32), tint)
+        };
+        let full = LANES * PENDING_BATCHES;
+        for count in [
+            1,
+            3,
+            GROUP,
+            LANES + 1,
+            full - 1,
+            full,
+            full + 1,
+            2 * full + 5,
+        ] {
+            let mut got = vec![None; count * 3 + 2];
+            let mut put = |slot: u32, c: Vec3A| {
+                let old = got[slot as usize].replace(c);
+                assert!(old.is_none(), "slot {slot} written twice");
+            };
+            let mut pending = Pending::new(&lighting, eye, m);
+            for k in 0..count as u32 {
+                pending.push(point(k), &mut put);
+            }
+            pending.flush(&mut put);
+            for k in 0..count as u32 {
+                let (slot, p, n, tint) = point(k);
+                let t = tint.unwrap_or(Vec3::ONE);
+                let tinted = Material {
+                    ka: m.ka * t,
+                    kd: m.kd * t,
+                    ..m
+                };
+                let want = lighting.shade(&tinted, p, n.normalize_or_zero(), eye);
+                let want = if want.is_finite() { want } else { Vec3::ZERO };
+                let c = got[slot as usize].unwrap_or_else(|| panic!("point {k} of {count}"));
+                assert_eq!(
+                    Vec3::from(c).to_array().map(f32::to_bits),
+                    want.to_array().map(f32::to_bits),
+                    "point {k} of {count}"
+                );
+            }
+            assert_eq!(got.iter().flatten().count(), count);
+        }
+    }
 
     #[test]
     fn empty_lanes_are_the_empty_samples_bit_by_bit() {
