@@ -1440,7 +1440,7 @@ mod tests {
             let p = Vec3::new(a.cos(), a.sin(), 0.1 * a);
             // One point in 29 has no finite colour.
             let p = if k % 29 == 5 { Vec3::NAN } else { p };
-            let tint = (k % 3 != 0).then(|| Vec3::new(0.5, 1.0, 0.25 * (k % 4) as f32));
+            let tint = (!k.is_multiple_of(3)).then(|| Vec3::new(0.5, 1.0, 0.25 * (k % 4) as f32));
             (k * 3 + 1, p, p * (1.0 + (k % 5) as f32), tint)
         };
         let full = LANES * PENDING_BATCHES;
