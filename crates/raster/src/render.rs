@@ -121,19 +121,28 @@ struct Grid {
     th: i32,
     ntx: usize,
     nty: usize,
+    /// `log2` of `tw` and `th` when both are powers of two (the default tiles are): the tile
+    /// of a sample by two shifts, not two divisions.
+    shifts: Option<(u32, u32)>,
 }
 
 impl Grid {
     /// The tile column of sample column `k >= 0`.
     #[inline]
     fn tile_col(&self, k: i32) -> usize {
-        div(k as usize, self.tw as usize)
+        match self.shifts {
+            Some((sx, _)) => k as usize >> sx,
+            None => k as usize / self.tw as usize,
+        }
     }
 
     /// The tile row of sample row `j >= 0`.
     #[inline]
     fn tile_row(&self, j: i32) -> usize {
-        div(j as usize, self.th as usize)
+        match self.shifts {
+            Some((_, sy)) => j as usize >> sy,
+            None => j as usize / self.th as usize,
+        }
     }
 
     fn tile(&self, tx: usize, ty: usize) -> Tile {
@@ -145,17 +154,6 @@ impl Grid {
             x1: (x0 + self.tw).min(self.ws),
             y1: (y0 + self.th).min(self.hs),
         }
-    }
-}
-
-/// `v / d` for `d > 0`: a shift for the usual power-of-two tile sizes (the four divisions per
-/// triangle were a third of the binning).
-#[inline]
-fn div(v: usize, d: usize) -> usize {
-    if d.is_power_of_two() {
-        v >> d.trailing_zeros()
-    } else {
-        v / d
     }
 }
 
@@ -889,6 +887,8 @@ impl Renderer {
             th,
             ntx: (ws as usize).div_ceil(tw as usize),
             nty: (hs as usize).div_ceil(th as usize),
+            shifts: (tw.count_ones() == 1 && th.count_ones() == 1)
+                .then(|| (tw.trailing_zeros(), th.trailing_zeros())),
         })
     }
 }
