@@ -1228,7 +1228,7 @@ fn setup_triangles(
             continue;
         };
         if blended(face) {
-            blend_triangle(ch, f, mesh, [a, b, c], tri, id, bounds);
+            blend_triangle(ch, f, mesh, verts, tri, id, bounds);
         } else {
             bin(ch, &grid, bounds, id);
         }
@@ -1240,20 +1240,21 @@ fn setup_triangles(
     Ok(())
 }
 
-/// A blended triangle goes to the blend pass with its corners and positions.
+/// A blended triangle goes to the blend pass with its corners (of the mesh's `verts`) and
+/// positions. (Its corners are loaded here: passed in, they were loaded for every triangle.)
 #[cold]
 #[inline(never)]
 fn blend_triangle(
     ch: &mut Chunk,
     f: &Frame<'_, '_>,
     mesh: &DrawMesh<'_>,
-    corners: [ScreenVert; 3],
+    verts: &[ScreenVert],
     tri: [u32; 3],
     id: u32,
     bounds: (i32, i32, i32, i32),
 ) {
     let perspective = f.settings.interpolation == Interpolation::Perspective;
-    let v = blend::corners(corners, perspective);
+    let v = blend::corners(tri.map(|i| verts[i as usize]), perspective);
     let p = tri.map(|i| mesh.positions[i as usize]);
     ch.blend.push(blend::BlendTri::new(f, v, id, p, bounds));
 }
