@@ -693,12 +693,12 @@ impl Renderer {
                                 .filter(|(_, u)| u.load(Ordering::Relaxed) != 0)
                                 .map(|(i, _)| {
                                     let v = base + i;
-                                    let col = mesh.colors.map(|c| c[v]);
+                                    let col = mesh.colors.map_or(Vec3::ONE, |c| c[v]);
                                     (i as u32, mesh.positions[v], mesh.normals[v], col)
                                 });
                             if !batch {
                                 for (i, p, n, col) in lit {
-                                    let m = tinted(material, col.unwrap_or(Vec3::ONE));
+                                    let m = tinted(material, col);
                                     put(i, shader.shade(&m, p, n.normalize_or_zero()).into());
                                 }
                                 return;
@@ -1170,8 +1170,8 @@ fn setup_triangles(
     let (triangles, source_face) = (&triangles[..ch.end], &source_face[..ch.end]);
     let mut drawn = 0;
     let mut next = ch.start;
-    // The end of the triangles to look at one by one: the rest of the chunk, or of a cluster
-    // that may face the eye (as the vertex stage found, looked up when `next` enters it).
+    // The end of the current run: the rest of the chunk, or of the cluster `next` is in
+    // (whether it may face the eye, as the vertex stage found, is looked up on entering it).
     let mut run_end = ch.start;
     while next < ch.end {
         if next >= run_end {

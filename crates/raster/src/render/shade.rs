@@ -479,22 +479,16 @@ impl<'l> Pending<'l> {
         }
     }
 
-    /// Adds a point with its tint (`None`: untinted, 1); shades and hands out the batches
-    /// (`out(slot, colour)`) when they are full.
+    /// Adds a point; shades and hands out the batches (`out(slot, colour)`) when they are
+    /// full.
     #[inline]
     pub(super) fn push(
         &mut self,
-        (slot, p, n, tint): (u32, Vec3, Vec3, Option<Vec3>),
+        (slot, p, n, tint): (u32, Vec3, Vec3, Vec3),
         out: &mut impl FnMut(u32, Vec3A),
     ) {
         let (b, i) = (self.len / LANES, self.len % LANES);
-        let points = &mut self.points[b];
-        let tint = tint.unwrap_or(Vec3::ONE);
-        for c in 0..3 {
-            points.p[c][i] = p[c];
-            points.n[c][i] = n[c];
-            points.tint[c][i] = tint[c];
-        }
+        self.points[b].set(i, p, n, tint);
         self.slot[b][i] = slot;
         self.len += 1;
         if self.len == LANES * PENDING_BATCHES {
@@ -1440,7 +1434,11 @@ mod tests {
             let p = Vec3::new(a.cos(), a.sin(), 0.1 * a);
             // One point in 29 has no finite colour.
             let p = if k % 29 == 5 { Vec3::NAN } else { p };
-            let tint = (!k.is_multiple_of(3)).then(|| Vec3::new(0.5, 1.0, 0.25 * (k % 4) as f32));
+            let tint = if k.is_multiple_of(3) {
+                Vec3::ONE
+            } else {
+                Vec3::new(0.5, 1.0, 0.25 * (k % 4) as f32)
+            };
             (k * 3 + 1, p, p * (1.0 + (k % 5) as f32), tint)
         };
         let full = LANES * PENDING_BATCHES;
@@ -1465,8 +1463,7 @@ mod tests {
             }
             pending.flush(&mut put);
             for k in 0..count as u32 {
-                let (slot, p, n, tint) = point(k);
-                let t = tint.unwrap_or(Vec3::ONE);
+                let (slot, p, n, t) = point(k);
                 let tinted = Material {
                     ka: m.ka * t,
                     kd: m.kd * t,
