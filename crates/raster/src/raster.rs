@@ -10,7 +10,7 @@
 //! on a right or a bottom edge out.
 
 use glam::{Vec3, Vec4};
-use wide::i32x4;
+use wide::{CmpEq, i16x8, i32x4};
 
 use crate::clip::{INV_SUB, SUB};
 
@@ -252,15 +252,13 @@ struct EdgeFn {
 }
 
 impl EdgeFn {
-    #[inline]
+    /// One edge's function, the scalar definition that [`EdgeFns::new`] computes three at a
+    /// time.
+    #[cfg(test)]
     fn new(top: SetupVert, bot: SetupVert, left: bool, x0: i64, y0: i64) -> Self {
         let dy = i64::from(bot.y) - i64::from(top.y);
         if dy == 0 {
-            return Self {
-                f0: 0,
-                fx: 0,
-                fy: 0,
-            };
+            return Self::default();
         }
         let dx = i64::from(bot.x) - i64::from(top.x);
         let e = (x0 - i64::from(top.x)) * dy - (y0 - i64::from(top.y)) * dx;
@@ -274,6 +272,58 @@ impl EdgeFn {
             fx: fx as i32,
             fy: fy as i32,
         }
+    }
+}
+
+/// `log2` of [`SUB`].
+const SUB_SHIFT: i32 = SUB.trailing_zeros() as i32;
+
+/// The three [`EdgeFn`]s of a triangle sorted by `y` (`a.y <= b.y <= c.y`), one a lane: the
+/// long edge `a -> c`, then `a -> b` and `b -> c`; lane 3 is 0 and excludes nothing.
+///
+/// Computed together, without a branch: in a box of at most [`SMALL`] units a side every
+/// operand of `E = (X - top.x) dy - (Y - top.y) dx` fits 16 bits, so SSE2's 16-bit
+/// multiply-add gives the three `E` at once, exactly. A right edge's `F = -E - 1 = !E` and
+/// its negated steps are `(v ^ s) - s` with `s = -1`; a horizontal edge's lanes are masked to 0.
+#[derive(Clone, Copy, Debug)]
+struct EdgeFns {
+    f0: i32x4,
+    fx: i32x4,
+    fy: i32x4,
+}
+
+impl EdgeFns {
+    /// The edges of `a, b, c` from the sample centre `(x0, y0)`, which lies in the triangle's
+    /// bounding box of at most [`SMALL`] units a side; the long edge is a left edge where
+    /// `mid_right` (the middle corner is right of it).
+    #[inline]
+    fn new(a: SetupVert, b: SetupVert, c: SetupVert, mid_right: bool, x0: i32, y0: i32) -> Self {
+        let top_x = i32x4::new([a.x, a.x, b.x, 0]);
+        let top_y = i32x4::new([a.y, a.y, b.y, 0]);
+        let dy = i32x4::new([c.y, b.y, c.y, 0]) - top_y;
+        let neg_dx = top_x - i32x4::new([c.x, b.x, c.x, 0]);
+        let low = i32x4::splat(0xffff);
+        let pair = |lo: i32x4, hi: i32x4| -> i16x8 { bytemuck::cast((lo & low) | (hi << 16)) };
+        let e = pair(i32x4::splat(x0) - top_x, i32x4::splat(y0) - top_y).dot(pair(dy, neg_dx));
+        let m = -i32::from(!mid_right);
+        let s = i32x4::new([m, !m, !m, 0]);
+        let live = !dy.cmp_eq(i32x4::ZERO);
+        Self {
+            f0: (e ^ s) & live,
+            fx: (((dy << SUB_SHIFT) ^ s) - s) & live,
+            fy: (((neg_dx << SUB_SHIFT) ^ s) - s) & live,
+        }
+    }
+
+    /// The three edges apart, for the per-sample loop of the boxes [`coverage_mask`] does not take.
+    #[inline]
+    fn split(&self) -> [EdgeFn; 3] {
+        let (f0, fx, fy) = (self.f0.to_array(), self.fx.to_array(), self.fy.to_array());
+        std::array::from_fn(|i| EdgeFn {
+            f0: f0[i],
+            fx: fx[i],
+            fy: fy[i],
+        })
     }
 }
 
@@ -308,24 +358,26 @@ const QUAD: i32 = 4;
 /// The samples of a `width x height` box (both at most `4 G`) inside all three edge
 /// functions, as bits `4 G r + c` (row `r`, column `c` from the box's first sample): a sample
 /// is in where `F0 | F1 | F2 >= 0`, that is where no `F` is negative.
-#[inline]
-fn coverage_mask<const G: usize>(edges: &[EdgeFn; 3], width: i32, height: i32) -> u64 {
+#[allow(clippy::inline_always)]
+#[inline(always)]
+fn coverage_mask<const G: usize>(edges: &EdgeFns, width: i32, height: i32) -> u64 {
     let stride = QUAD * G as i32;
     let columns = (1u64 << width) - 1;
-    // Four columns of each edge function in the lanes of one register; a lane's sign bit
-    // says its sample is outside the edge.
-    let lanes = |e: &EdgeFn| {
-        std::array::from_fn::<_, G, _>(|g| {
-            let f = e.f0 + QUAD * g as i32 * e.fx;
-            i32x4::new([f, f + e.fx, f + 2 * e.fx, f + 3 * e.fx])
-        })
+    // Columns 0 to 3 of the three edges (a lane each), transposed so that each edge's four
+    // columns share a register; a lane's sign bit says its sample is outside the edge.
+    let EdgeFns { f0, fx, fy } = *edges;
+    let c1 = f0 + fx;
+    let c2 = c1 + fx;
+    let [t0, t1, t2, _] = i32x4::transpose([f0, c1, c2, c2 + fx]);
+    let (steps, rows) = (fx.to_array(), fy.to_array());
+    let lanes = |t: i32x4, e: usize| {
+        std::array::from_fn::<_, G, _>(|g| t + i32x4::splat(QUAD * g as i32 * steps[e]))
     };
-    let [e0, e1, e2] = edges;
-    let (mut f0, mut f1, mut f2) = (lanes(e0), lanes(e1), lanes(e2));
+    let (mut f0, mut f1, mut f2) = (lanes(t0, 0), lanes(t1, 1), lanes(t2, 2));
     let (fy0, fy1, fy2) = (
-        i32x4::splat(e0.fy),
-        i32x4::splat(e1.fy),
-        i32x4::splat(e2.fy),
+        i32x4::splat(rows[0]),
+        i32x4::splat(rows[1]),
+        i32x4::splat(rows[2]),
     );
     let mut mask = 0;
     for r in 0..height {
@@ -372,19 +424,30 @@ pub(crate) fn raster_triangle_with(
     raster_triangle_lazy(s, tile, *v, id, count, move || write)
 }
 
-/// As [`raster_triangle_with`], with the `write` of the samples made by `writer()` only once
-/// the triangle may cover one of them: a triangle of a fine mesh that falls between the
-/// sample centres (about one in six at 1080p) then loads nothing for forward shading. The
-/// corners come by value, so that a caller's corners need not live in memory.
-#[inline]
-pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
-    s: &mut TileScratch,
-    tile: &Tile,
-    v: [SetupVert; 3],
-    id: u32,
-    count: bool,
-    writer: impl FnOnce() -> W,
-) -> usize {
+/// A triangle sorted by `y` (`a.y <= b.y <= c.y`) and placed in a tile: its rows `[j0, j1)`
+/// there, the row `jb` of its middle corner, its orientation and, for a small triangle, its
+/// columns `[k0, k1)` and, in a box of at most 8 samples a side, the mask of its samples.
+#[derive(Clone, Copy, Debug)]
+struct Placed {
+    a: SetupVert,
+    b: SetupVert,
+    c: SetupVert,
+    j0: i32,
+    j1: i32,
+    jb: i32,
+    orient: i64,
+    mid_right: bool,
+    small: bool,
+    k0: i32,
+    k1: i32,
+    quad: Option<(u64, u32)>,
+}
+
+/// Sorts and places a triangle; `None` where it covers no sample of the tile. Inlined into
+/// its callers' loops, whose registers it then shares (called, it spilled them).
+#[allow(clippy::inline_always)]
+#[inline(always)]
+fn place(tile: &Tile, v: [SetupVert; 3]) -> Option<Placed> {
     let [mut a, mut b, mut c] = v;
     if b.y < a.y {
         std::mem::swap(&mut a, &mut b);
@@ -399,41 +462,48 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
     let j0 = first_at(a.y).max(tile.y0);
     let j1 = first_at(c.y).min(tile.y1);
     if j0 >= j1 {
-        return 0;
+        return None;
     }
     let orient = (i64::from(b.x) - i64::from(a.x)) * (i64::from(c.y) - i64::from(a.y))
         - (i64::from(b.y) - i64::from(a.y)) * (i64::from(c.x) - i64::from(a.x));
     if orient == 0 {
-        return 0;
+        return None;
     }
     let mid_right = orient > 0;
-    let w = tile.width();
     let minx = a.x.min(b.x).min(c.x);
     let maxx = a.x.max(b.x).max(c.x);
     let small =
         i64::from(maxx) - i64::from(minx) <= SMALL && i64::from(c.y) - i64::from(a.y) <= SMALL;
+    let mut placed = Placed {
+        a,
+        b,
+        c,
+        j0,
+        j1,
+        jb,
+        orient,
+        mid_right,
+        small,
+        k0: 0,
+        k1: 0,
+        quad: None,
+    };
     // The small path's samples, `[k0, k1)` of rows `[j0, j1)`, inside the edge functions
     // `F >= 0`, oriented so that left edges include their samples and right edges exclude
     // them (see `EdgeFn`); horizontal edges are left to the rows.
-    let (mut k0, mut k1, mut edges, mut quad) = (0, 0, [EdgeFn::default(); 3], None);
     if small {
-        k0 = first_at(minx).max(tile.x0);
-        k1 = (last_at(maxx) + 1).min(tile.x1);
+        let k0 = first_at(minx).max(tile.x0);
+        let k1 = (last_at(maxx) + 1).min(tile.x1);
         if k0 >= k1 {
-            return 0;
+            return None;
         }
-        let x0 = SUB * i64::from(k0) + SUB / 2;
-        let y0 = SUB * i64::from(j0) + SUB / 2;
-        edges = [
-            EdgeFn::new(a, c, mid_right, x0, y0),
-            EdgeFn::new(a, b, !mid_right, x0, y0),
-            EdgeFn::new(b, c, !mid_right, x0, y0),
-        ];
+        (placed.k0, placed.k1) = (k0, k1);
+        let edges = placed.edges();
         // Nearly every triangle of a fine mesh: its samples as one mask (and the bit shift of
         // its rows), before the plane equations, which a triangle between the sample centres
         // does not need.
         let (bw, bh) = (k1 - k0, j1 - j0);
-        quad = if bw <= QUAD && bh <= QUAD {
+        placed.quad = if bw <= QUAD && bh <= QUAD {
             Some((coverage_mask::<1>(&edges, bw, bh), QUAD.trailing_zeros()))
         } else if bw <= 2 * QUAD && bh <= 2 * QUAD {
             Some((
@@ -443,50 +513,171 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
         } else {
             None
         };
-        if quad.is_some_and(|(mask, _)| mask == 0) {
-            return 0;
+        if placed.quad.is_some_and(|(mask, _)| mask == 0) {
+            return None;
         }
     }
+    Some(placed)
+}
 
-    let mut write = writer();
-    // Gradients in sample units: dA/dx = (dA1 e2y - dA2 e1y) / area, dA/dy = (dA2 e1x - dA1 e2x) / area.
-    let e1x = (b.x - a.x) as f32 * INV_SUB;
-    let e1y = (b.y - a.y) as f32 * INV_SUB;
-    let e2x = (c.x - a.x) as f32 * INV_SUB;
-    let e2y = (c.y - a.y) as f32 * INV_SUB;
-    let inv_area = (65536.0 / orient as f64) as f32;
-    let d1 = b.a - a.a;
-    let d2 = c.a - a.a;
-    let dadx = (d1 * e2y - d2 * e1y) * inv_area;
-    let dady = (d2 * e1x - d1 * e2x) * inv_area;
-    // Reference column: depends on the triangle only, so the values do not depend on the tile.
-    let kref = a.x >> 8;
-    let origin = a.a + dadx * ((kref as f32 + 0.5) - a.x as f32 * INV_SUB);
-    let ay = a.y as f32 * INV_SUB;
+impl Placed {
+    /// The edge functions of a small triangle from its first sample `(k0, j0)`.
+    #[inline]
+    fn edges(&self) -> EdgeFns {
+        let half = (SUB / 2) as i32;
+        let (x0, y0) = ((self.k0 << SUB_SHIFT) + half, (self.j0 << SUB_SHIFT) + half);
+        EdgeFns::new(self.a, self.b, self.c, self.mid_right, x0, y0)
+    }
 
-    if let Some((mut mask, shift)) = quad {
-        // Only the covered samples, in row order (a branch per candidate sample was
-        // mispredicted often); bit `r << shift | c` is row `r`, column `c`.
+    /// The attributes' plane equations, in sample units:
+    /// `dA/dx = (dA1 e2y - dA2 e1y) / area`, `dA/dy = (dA2 e1x - dA1 e2x) / area`.
+    #[inline]
+    fn plane(&self) -> Plane {
+        let Self {
+            a, b, c, orient, ..
+        } = *self;
+        let e1x = (b.x - a.x) as f32 * INV_SUB;
+        let e1y = (b.y - a.y) as f32 * INV_SUB;
+        let e2x = (c.x - a.x) as f32 * INV_SUB;
+        let e2y = (c.y - a.y) as f32 * INV_SUB;
+        let inv_area = (65536.0 / orient as f64) as f32;
+        let d1 = b.a - a.a;
+        let d2 = c.a - a.a;
+        let dadx = (d1 * e2y - d2 * e1y) * inv_area;
+        let dady = (d2 * e1x - d1 * e2x) * inv_area;
+        // Reference column: depends on the triangle only, so the values do not depend on the
+        // tile.
+        let kref = a.x >> 8;
+        Plane {
+            origin: a.a + dadx * ((kref as f32 + 0.5) - a.x as f32 * INV_SUB),
+            dadx,
+            dady,
+            kref,
+            ay: a.y as f32 * INV_SUB,
+        }
+    }
+}
+
+/// A triangle's attributes `A(k, j) = origin + dady ((j + 1/2) - ay) + dadx (k - kref)` at
+/// sample `(k, j)`: the lecture's plane equation, evaluated the same way on every path.
+#[derive(Clone, Copy, Debug)]
+struct Plane {
+    origin: Vec4,
+    dadx: Vec4,
+    dady: Vec4,
+    kref: i32,
+    ay: f32,
+}
+
+impl Plane {
+    /// The attributes at the start of row `j`, column `kref`.
+    #[inline]
+    fn row(&self, j: i32) -> Vec4 {
+        self.origin + self.dady * ((j as f32 + 0.5) - self.ay)
+    }
+
+    /// The attributes at column `k` of a row that starts with `row`.
+    #[inline]
+    fn at(&self, row: Vec4, k: i32) -> Vec4 {
+        row + self.dadx * (k - self.kref) as f32
+    }
+}
+
+/// A small triangle ready for its depth tests: the mask of its samples in a box of at most 8
+/// samples a side from `(k0, j0)` (bit `r << shift | c` is row `r`, column `c`), and its plane
+/// equations.
+#[derive(Clone, Copy, Debug)]
+struct Quad {
+    mask: u64,
+    shift: u32,
+    j0: i32,
+    k0: i32,
+    plane: Plane,
+}
+
+impl Quad {
+    /// Depth-tests the covered samples in row order (a branch per candidate sample was
+    /// mispredicted often), as [`raster_triangle_with`] does; returns their number.
+    #[inline]
+    fn raster(
+        &self,
+        s: &mut TileScratch,
+        tile: &Tile,
+        id: u32,
+        count: bool,
+        write: &mut impl FnMut(usize, Vec4) -> Option<Vec4>,
+    ) -> usize {
+        let Self {
+            mut mask,
+            shift,
+            j0,
+            k0,
+            plane,
+        } = *self;
+        let w = tile.width();
         let covered = mask.count_ones() as usize;
         while mask != 0 {
             let bit = mask.trailing_zeros() as i32;
             mask &= mask - 1;
             let (j, k) = (j0 + (bit >> shift), k0 + (bit & ((1 << shift) - 1)));
             let i = (j - tile.y0) as usize * w + (k - tile.x0) as usize;
-            depth_test(s, i, count, id, &mut write, || {
-                let row_origin = origin + dady * ((j as f32 + 0.5) - ay);
-                row_origin + dadx * (k - kref) as f32
-            });
+            depth_test(s, i, count, id, write, || plane.at(plane.row(j), k));
         }
-        return covered;
+        covered
     }
-    if small {
+}
+
+/// As [`raster_triangle_with`], with the `write` of the samples made by `writer()` only once
+/// the triangle may cover one of them: a triangle of a fine mesh that falls between the
+/// sample centres (about one in six at 1080p) then loads nothing for forward shading. The
+/// corners come by value, so that a caller's corners need not live in memory.
+#[inline]
+pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
+    s: &mut TileScratch,
+    tile: &Tile,
+    v: [SetupVert; 3],
+    id: u32,
+    count: bool,
+    writer: impl FnOnce() -> W,
+) -> usize {
+    let Some(p) = place(tile, v) else {
+        return 0;
+    };
+    let mut write = writer();
+    let plane = p.plane();
+    if let Some((mask, shift)) = p.quad {
+        let (j0, k0) = (p.j0, p.k0);
+        return Quad {
+            mask,
+            shift,
+            j0,
+            k0,
+            plane,
+        }
+        .raster(s, tile, id, count, &mut write);
+    }
+    let Placed {
+        a,
+        b,
+        c,
+        j0,
+        j1,
+        jb,
+        mid_right,
+        k0,
+        k1,
+        ..
+    } = p;
+    let w = tile.width();
+    if p.small {
+        // Boxes over 8 samples a side: rare in fine meshes, so their edges are found again.
+        let edges = p.edges().split();
         let mut covered = 0;
         for j in j0..j1 {
             let r = j - j0;
             let f = crate::map3(edges, |e| e.f0 + r * e.fy);
             let row = (j - tile.y0) as usize * w;
-            let row_origin = origin + dady * ((j as f32 + 0.5) - ay);
+            let row_origin = plane.row(j);
             for k in k0..k1 {
                 let c = k - k0;
                 let inside =
@@ -496,9 +687,7 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
                 }
                 let i = row + (k - tile.x0) as usize;
                 covered += 1;
-                depth_test(s, i, count, id, &mut write, || {
-                    row_origin + dadx * (k - kref) as f32
-                });
+                depth_test(s, i, count, id, &mut write, || plane.at(row_origin, k));
             }
         }
         return covered;
@@ -537,13 +726,13 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
             }
             continue;
         }
-        let row_origin = origin + dady * ((j as f32 + 0.5) - ay);
+        let row_origin = plane.row(j);
         // Block by block: the plane equation at each block's first sample, then one add a
         // sample.
         let mut k = k0;
         while k < k1 {
             let end = ((k | (BLOCK - 1)) + 1).min(k1);
-            let mut val = row_origin + dadx * (k - kref) as f32;
+            let mut val = plane.at(row_origin, k);
             let (b0, b1) = (row + (k - tile.x0) as usize, row + (end - tile.x0) as usize);
             for (i, (z, slot)) in (b0..).zip(s.zpq[b0..b1].iter_mut().zip(&mut s.ids[b0..b1])) {
                 if val.x < z.x
@@ -552,7 +741,7 @@ pub(crate) fn raster_triangle_lazy<W: FnMut(usize, Vec4) -> Option<Vec4>>(
                     *z = v;
                     *slot = id;
                 }
-                val += dadx;
+                val += plane.dadx;
             }
             k = end;
         }
@@ -759,17 +948,24 @@ mod tests {
                 fx: next(1 << 20),
                 fy: next(1 << 20),
             });
+            let lanes =
+                |f: fn(&EdgeFn) -> i32| i32x4::new([f(&edges[0]), f(&edges[1]), f(&edges[2]), 0]);
+            let simd = EdgeFns {
+                f0: lanes(|e| e.f0),
+                fx: lanes(|e| e.fx),
+                fy: lanes(|e| e.fy),
+            };
             let (width, height) = (1 + next(3).abs(), 1 + next(3).abs());
             let (width8, height8) = (1 + next(7).abs(), 1 + next(7).abs());
             for (mask, side, width, height) in [
                 (
-                    coverage_mask::<1>(&edges, width, height),
+                    coverage_mask::<1>(&simd, width, height),
                     QUAD,
                     width,
                     height,
                 ),
                 (
-                    coverage_mask::<2>(&edges, width8, height8),
+                    coverage_mask::<2>(&simd, width8, height8),
                     2 * QUAD,
                     width8,
                     height8,
@@ -790,6 +986,49 @@ mod tests {
             covered > 1000,
             "{covered} samples in: too few to test the mask"
         );
+    }
+
+    /// The three edges found at once, in SIMD lanes, are the scalar definition's, bit for bit,
+    /// for triangles of every shape in a box of up to [`SMALL`] units a side (horizontal edges,
+    /// both orientations, corners anywhere on the sub-sample grid) and any sample in the box.
+    #[test]
+    fn edge_functions_in_lanes_are_the_scalar_ones() {
+        let mut next = lcg(0x9e37_79b9, 4);
+        let corner = |x: i32, y: i32| SetupVert {
+            x,
+            y,
+            a: Vec4::ZERO,
+        };
+        let (mut horizontal, mut right) = (0, 0);
+        for n in 0..20_000 {
+            let side = if n % 2 == 0 { SMALL as i32 } else { 700 };
+            let (ox, oy) = (next(1 << 20), next(1 << 20));
+            let mut v = [(); 3].map(|()| {
+                let y = if n % 5 == 0 { 0 } else { next(side / 2) };
+                corner(ox + next(side / 2), oy + y)
+            });
+            v.sort_by_key(|p| p.y);
+            let [a, b, c] = v;
+            let orient = (i64::from(b.x) - i64::from(a.x)) * i64::from(c.y - a.y)
+                - i64::from(b.y - a.y) * (i64::from(c.x) - i64::from(a.x));
+            let mid_right = orient > 0;
+            let (lo_x, hi_x) = (a.x.min(b.x).min(c.x), a.x.max(b.x).max(c.x));
+            let x0 = lo_x + next(1 << 26).rem_euclid(hi_x - lo_x + 1);
+            let y0 = a.y + next(1 << 26).rem_euclid(c.y - a.y + 1);
+            let lanes = EdgeFns::new(a, b, c, mid_right, x0, y0).split();
+            let (x, y) = (i64::from(x0), i64::from(y0));
+            let scalar = [
+                EdgeFn::new(a, c, mid_right, x, y),
+                EdgeFn::new(a, b, !mid_right, x, y),
+                EdgeFn::new(b, c, !mid_right, x, y),
+            ];
+            for (l, s) in lanes.iter().zip(&scalar) {
+                assert_eq!((l.f0, l.fx, l.fy), (s.f0, s.fx, s.fy), "{v:?} ({x0}, {y0})");
+            }
+            horizontal += usize::from(a.y == b.y || b.y == c.y);
+            right += usize::from(!mid_right);
+        }
+        assert!(horizontal > 2000 && right > 5000, "{horizontal} {right}");
     }
 
     #[test]
