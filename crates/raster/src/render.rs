@@ -17,8 +17,8 @@ use self::shade::{CACHE_WAYS, Pending, ShadeCache, resolve_tile, shade_tile};
 use crate::clip::{ClipVert, ScreenVert, Viewport};
 use crate::cluster::{CLUSTER_TRIANGLES, VERTEX_BLOCK};
 use crate::raster::{
-    FORWARD, GBUFFER, PolyVert, SetupVert, Tile, TileScratch, first_at, last_at, raster_polygon,
-    raster_triangle, raster_triangle_lazy,
+    FORWARD, GBUFFER, GBuffer, PolyVert, SetupVert, Tile, TileScratch, first_at, last_at,
+    raster_polygon, raster_triangle, raster_triangle_lazy,
 };
 use crate::stream;
 use crate::{
@@ -1645,83 +1645,35 @@ fn raster_tile(
                     && f.settings.shading == ShadingMode::Phong
                     && f.surfaces.get(ch.mesh).is_none_or(Option::is_none)
                     && f.slots.len() < (FORWARD - GBUFFER) as usize;
-                for &e in entries {
-                    if e & CLIPPED_BIT != 0 {
-                        let (v, id) = &ch.clipped[(e & !CLIPPED_BIT) as usize];
-                        if phong && small(v) {
-                            let t = (id - info.prim_base) as usize;
-                            let (tri, face) = (triangles[t], source_face[t]);
-                            let g = &mut gbuf;
-                            let id = shade::ForwardPhong::id(f, ch.mesh, face);
-                            raster_triangle_lazy(s, tile, *v, id, false, move || {
-                                let fp = shade::ForwardPhong::new(f, ch.mesh, tri);
-                                move |i, a| {
-                                    fp.write(g, i, a);
-                                    Some(a)
-                                }
-                            });
-                        } else if masked {
-                            raster_masked(s, f, tile, v, *id, count, ch.mesh);
-                        } else {
-                            raster_triangle(s, tile, v, *id, count);
-                        }
-                        continue;
-                    }
-                    let tri = triangles[(e - info.prim_base) as usize];
-                    let [a, b, c] = crate::map3(tri, |i| f.verts[info.vert_base + i as usize]);
-                    // `v` stays in registers: it goes by value to the hot paths and as a copy
-                    // (`&{ v }`) to the cold ones. With its address taken it lived on the stack,
-                    // and its `(x, y)` came back as one 8-byte load of two 4-byte stores, a
-                    // failed store forward on every entry (pass 1 of the 1M sphere: 15 %).
-                    let q = if perspective {
-                        [a.q, b.q, c.q]
-                    } else {
-                        [1.0; 3]
-                    };
-                    let v = [
-                        SetupVert {
-                            x: a.x,
-                            y: a.y,
-                            a: Vec4::new(a.z, 0.0, 0.0, q[0]),
-                        },
-                        SetupVert {
-                            x: b.x,
-                            y: b.y,
-                            a: Vec4::new(b.z, q[1], 0.0, q[1]),
-                        },
-                        SetupVert {
-                            x: c.x,
-                            y: c.y,
-                            a: Vec4::new(c.z, 0.0, q[2], q[2]),
-                        },
-                    ];
-                    if phong && small(&v) {
-                        let face = source_face[(e - info.prim_base) as usize];
-                        let g = &mut gbuf;
-                        let id = shade::ForwardPhong::id(f, ch.mesh, face);
-                        raster_triangle_lazy(s, tile, v, id, false, move || {
-                            let fp = shade::ForwardPhong::new(f, ch.mesh, tri);
-                            move |i, a| {
-                                fp.write(g, i, a);
-                                Some(a)
-                            }
-                        });
-                    } else if forward {
-                        let t = (e - info.prim_base) as usize;
-                        let done = &mut shaded;
-                        raster_triangle_lazy(s, tile, v, FORWARD, false, move || {
-                            let c = shade::corner_colors(f, info, t, tri);
-                            move |_, a| {
-                                *done += 1;
-                                Some(shade::gouraud_sample(&c, a))
-                            }
-                        });
-                    } else if masked {
-                        raster_masked(s, f, tile, &{ v }, e, count, ch.mesh);
-                    } else {
-                        raster_triangle(s, tile, &{ v }, e, count);
-                    }
-                }
+                let kind = if forward {
+                    FORWARD_GOURAUD
+                } else if phong {
+                    FORWARD_PHONG
+                } else if masked {
+                    MASKED
+                } else {
+                    DEFERRED
+                };
+                let run = Run {
+                    f,
+                    tile,
+                    entries,
+                    ch,
+                    info,
+                    triangles,
+                    source_face,
+                    count,
+                };
+                shaded += match (kind, perspective) {
+                    (FORWARD_GOURAUD, true) => run.entries::<FORWARD_GOURAUD, true>(s, &mut gbuf),
+                    (FORWARD_GOURAUD, false) => run.entries::<FORWARD_GOURAUD, false>(s, &mut gbuf),
+                    (FORWARD_PHONG, true) => run.entries::<FORWARD_PHONG, true>(s, &mut gbuf),
+                    (FORWARD_PHONG, false) => run.entries::<FORWARD_PHONG, false>(s, &mut gbuf),
+                    (MASKED, true) => run.entries::<MASKED, true>(s, &mut gbuf),
+                    (MASKED, false) => run.entries::<MASKED, false>(s, &mut gbuf),
+                    (_, true) => run.entries::<DEFERRED, true>(s, &mut gbuf),
+                    (_, false) => run.entries::<DEFERRED, false>(s, &mut gbuf),
+                };
             }
             Primitives::Polygons { .. } => {
                 for &e in entries {
@@ -1734,6 +1686,131 @@ fn raster_tile(
     }
     s.gbuf = gbuf;
     if count { 0 } else { shaded }
+}
+
+/// How pass 1 draws a chunk's triangles: [`Run::entries`] is compiled once for each, and for
+/// each interpolation, so that the loop over a tile's entries keeps only what its kind needs
+/// in registers.
+const DEFERRED: u8 = 0;
+/// Untextured Gouraud, shaded forward.
+const FORWARD_GOURAUD: u8 = 1;
+/// Untextured Phong, its small triangles' points interpolated forward into the G-buffer.
+const FORWARD_PHONG: u8 = 2;
+/// Materials with an alpha cutoff: the alpha test at each sample.
+const MASKED: u8 = 3;
+
+/// One chunk's triangles in one tile.
+#[derive(Clone, Copy)]
+struct Run<'r, 'f, 'm> {
+    f: &'r Frame<'f, 'm>,
+    tile: &'r Tile,
+    /// The tile's bin of the chunk `ch`.
+    entries: &'r [u32],
+    ch: &'r Chunk,
+    info: MeshInfo,
+    triangles: &'m [[u32; 3]],
+    source_face: &'m [u32],
+    count: bool,
+}
+
+impl Run<'_, '_, '_> {
+    /// Scan-converts the run's entries in the tile's bin, in submission order, as `KIND` draws
+    /// them; returns the samples shaded forward.
+    fn entries<const KIND: u8, const PERSPECTIVE: bool>(
+        self,
+        s: &mut TileScratch,
+        gbuf: &mut GBuffer,
+    ) -> usize {
+        let Self {
+            f,
+            tile,
+            entries,
+            ch,
+            info,
+            triangles,
+            source_face,
+            count,
+        } = self;
+        let mut shaded = 0;
+        for &e in entries {
+            if e & CLIPPED_BIT != 0 {
+                let (v, id) = &ch.clipped[(e & !CLIPPED_BIT) as usize];
+                if KIND == FORWARD_PHONG && small(v) {
+                    let t = (id - info.prim_base) as usize;
+                    let (tri, face) = (triangles[t], source_face[t]);
+                    let g = &mut *gbuf;
+                    let id = shade::ForwardPhong::id(f, ch.mesh, face);
+                    raster_triangle_lazy(s, tile, *v, id, false, move || {
+                        let fp = shade::ForwardPhong::new(f, ch.mesh, tri);
+                        move |i, a| {
+                            fp.write(g, i, a);
+                            Some(a)
+                        }
+                    });
+                } else if KIND == MASKED {
+                    raster_masked(s, f, tile, v, *id, count, ch.mesh);
+                } else {
+                    raster_triangle(s, tile, v, *id, count);
+                }
+                continue;
+            }
+            let tri = triangles[(e - info.prim_base) as usize];
+            let [a, b, c] = crate::map3(tri, |i| f.verts[info.vert_base + i as usize]);
+            // `v` stays in registers: it goes by value to the hot paths and as a copy
+            // (`&{ v }`) to the cold ones. With its address taken it lived on the stack,
+            // and its `(x, y)` came back as one 8-byte load of two 4-byte stores, a
+            // failed store forward on every entry (pass 1 of the 1M sphere: 15 %).
+            let q = if PERSPECTIVE {
+                [a.q, b.q, c.q]
+            } else {
+                [1.0; 3]
+            };
+            let v = [
+                SetupVert {
+                    x: a.x,
+                    y: a.y,
+                    a: Vec4::new(a.z, 0.0, 0.0, q[0]),
+                },
+                SetupVert {
+                    x: b.x,
+                    y: b.y,
+                    a: Vec4::new(b.z, q[1], 0.0, q[1]),
+                },
+                SetupVert {
+                    x: c.x,
+                    y: c.y,
+                    a: Vec4::new(c.z, 0.0, q[2], q[2]),
+                },
+            ];
+            if KIND == FORWARD_PHONG && small(&v) {
+                let face = source_face[(e - info.prim_base) as usize];
+                let g = &mut *gbuf;
+                let id = shade::ForwardPhong::id(f, ch.mesh, face);
+                raster_triangle_lazy(s, tile, v, id, false, move || {
+                    let fp = shade::ForwardPhong::new(f, ch.mesh, tri);
+                    move |i, a| {
+                        fp.write(g, i, a);
+                        Some(a)
+                    }
+                });
+            } else if KIND == FORWARD_GOURAUD {
+                let t = (e - info.prim_base) as usize;
+                let done = &mut shaded;
+                raster_triangle_lazy(s, tile, v, FORWARD, false, move || {
+                    let c = shade::corner_colors(f, info, t, tri);
+                    move |_, a| {
+                        *done += 1;
+                        Some(shade::gouraud_sample(&c, a))
+                    }
+                });
+            } else if KIND == MASKED {
+                raster_masked(s, f, tile, &{ v }, e, count, ch.mesh);
+            } else {
+                raster_triangle(s, tile, &{ v }, e, count);
+            }
+        }
+        shaded
+    }
 }
 
 /// Forward Phong pays per covered sample in pass 1 what the deferred path saves on a fetch of
