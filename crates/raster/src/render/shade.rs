@@ -628,6 +628,24 @@ pub(super) fn shade_tile(
     caches: &mut [ShadeCache; CACHE_WAYS],
     pixels: Option<Pixels<'_>>,
 ) -> usize {
+    if f.settings.shading == ShadingMode::Gouraud {
+        shade_tile_as::<true>(s, f, tile, caches, pixels)
+    } else {
+        shade_tile_as::<false>(s, f, tile, caches, pixels)
+    }
+}
+
+/// [`shade_tile`], compiled apart for Gouraud (`GOURAUD`), whose groups are mostly forward
+/// colours: its loop then carries none of Phong's batches. (Phong and flat share a copy: one
+/// of Phong's own measured slower.)
+#[inline(never)]
+fn shade_tile_as<const GOURAUD: bool>(
+    s: &mut TileScratch,
+    f: &Frame<'_, '_>,
+    tile: &Tile,
+    caches: &mut [ShadeCache; CACHE_WAYS],
+    pixels: Option<Pixels<'_>>,
+) -> usize {
     let n = tile.len();
     let tw = tile.width();
     let TileScratch {
@@ -658,8 +676,12 @@ pub(super) fn shade_tile(
     };
     let mut color = Sink { color, pixels };
     let color = &mut color;
-    let mode = f.settings.shading;
-    let batched = f.batch && mode == ShadingMode::Phong;
+    let mode = if GOURAUD {
+        ShadingMode::Gouraud
+    } else {
+        f.settings.shading
+    };
+    let batched = !GOURAUD && f.batch && mode == ShadingMode::Phong;
     let mut shaded = 0;
     let mut nb = 0;
     let mut mapped = MappedBatch::default();
