@@ -887,7 +887,7 @@ impl Renderer {
             th,
             ntx: (ws as usize).div_ceil(tw as usize),
             nty: (hs as usize).div_ceil(th as usize),
-            shifts: (tw.count_ones() == 1 && th.count_ones() == 1)
+            shifts: ((tw as u32).is_power_of_two() && (th as u32).is_power_of_two())
                 .then(|| (tw.trailing_zeros(), th.trailing_zeros())),
         })
     }
