@@ -1,4 +1,4 @@
-//! The builtin shapes' exact tessellations (issue 3).
+//! The builtin shapes' exact tessellations.
 
 use glam::Vec3;
 use illum_mesh::{MeshError, WeldMap, shapes};

@@ -1,4 +1,4 @@
-//! Preparing a scene once and re-rendering it: what `illum bench` and issue 7 measure.
+//! Preparing a scene once and re-rendering it: what `illum bench` measures.
 #![allow(missing_docs)]
 
 use std::path::Path;

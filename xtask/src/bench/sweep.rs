@@ -1,5 +1,5 @@
-//! `cargo xtask bench --sweep`: how a frame's cost grows with triangles and with pixels
-//! (issue 7), as two tables and `docs/images/perf-scaling.png`.
+//! `cargo xtask bench --sweep`: how a frame's cost grows with triangles and with pixels,
+//! as two tables and `docs/images/perf-scaling.png`.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
