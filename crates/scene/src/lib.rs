@@ -26,7 +26,6 @@ mod format;
 mod model;
 mod prepare;
 mod spec;
-mod surface;
 
 use std::path::{Path, PathBuf};
 

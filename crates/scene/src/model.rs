@@ -1,11 +1,11 @@
-//! Model files shown without a scene: material mapping, automatic framing, the light rig and
-//! the mapping of KHR_lights_punctual lights.
+//! Model files shown without a scene: automatic framing, the light rig, and the mapping of a
+//! file's cameras and KHR_lights_punctual lights.
 
 use glam::{Mat4, Vec3};
-use illum_lighting::{Attenuation, Light, Material};
-use illum_mesh::{Aabb, GltfMaterial, ModelCamera, ModelLight, ModelLightKind, MtlMaterial};
+use illum_lighting::{Attenuation, Light};
+use illum_mesh::{Aabb, ModelCamera, ModelLight, ModelLightKind};
 
-use crate::spec::{CameraSpec, default_material};
+use crate::spec::CameraSpec;
 
 /// The ambient intensity `Ia` of a scene built from a model file (0.15 grey): with the rig's key
 /// (0.75) and fill (0.25) a white diffuse surface facing both stays near 1.
@@ -60,87 +60,6 @@ pub(crate) fn rig_lights(eye: Vec3, target: Vec3, up: Vec3) -> Vec<(String, Ligh
             )
         })
         .collect()
-}
-
-/// An MTL material as it is: `Ka`, `Kd`, `Ks`, `Ns`; a missing statement takes the default
-/// material's value (ka 0.6, kd 0.3, ks 0.2, n 20).
-pub(crate) fn mtl_material(m: &MtlMaterial) -> Material {
-    let d = default_material();
-    let rgb = |v: Option<[f32; 3]>, d: Vec3| v.map_or(d, Vec3::from_array);
-    sanitize(Material::new(
-        rgb(m.ka, d.ka),
-        rgb(m.kd, d.kd),
-        rgb(m.ks, d.ks),
-        m.ns.unwrap_or(d.n),
-    ))
-}
-
-/// A glTF metallic-roughness material as Phong coefficients:
-/// [`illum_raster::metallic_roughness`]`(C, m, r)` (`Kd = (1 - m) C`, `Ka = Kd`,
-/// `Ks = 0.04 (1 - m) + m C`, `n = max(2 / alpha^2 - 2, 1)`, `alpha = clamp(r^2, 0.02, 1)`),
-/// with `C` the base colour's RGB (vertex colours and the base colour texture multiply Ka and
-/// Kd in the rasterizer).
-///
-/// With the mean `t` of its metallic-roughness texture (`mr_mean`, linear), `m` and `r` are the
-/// factors times its blue and green: the material that Gouraud and flat shading light (Phong
-/// reads the texture per sample); `Kd` and `Ks` are linear in `m`, so they are the texture's
-/// mean coefficients. Without it, `m` is [`assumed_metallic`]: the factor, except where it
-/// stands for a texture that is not read.
-pub(crate) fn gltf_material(m: &GltfMaterial, mr_mean: Option<glam::Vec4>) -> Material {
-    let c = Vec3::new(m.base_color[0], m.base_color[1], m.base_color[2]);
-    let (metallic, roughness) = match mr_mean {
-        Some(t) => (m.metallic * t.z, m.roughness * t.y),
-        None => (assumed_metallic(m), m.roughness),
-    };
-    sanitize(illum_raster::metallic_roughness(c, metallic, roughness))
-}
-
-/// `m` with the emission `E` added as is: `I = E + Ka Ia + ...` is `Ka' Ia` with
-/// `Ka' = Ka + E / Ia` per channel (the model has no emission term, and the ambient term is the
-/// one that does not depend on the lights or the normal). A channel where `Ia = 0` cannot carry
-/// it and keeps `Ka`. Used by the path tracer only (the rasterizer adds the emission per sample).
-pub(crate) fn with_emission(m: Material, e: [f32; 3], ia: Vec3) -> Material {
-    let e = Vec3::from_array(e);
-    if !e.is_finite() || e.cmple(Vec3::ZERO).all() {
-        return m;
-    }
-    let add = Vec3::select(ia.cmpgt(Vec3::ZERO), e.max(Vec3::ZERO) / ia, Vec3::ZERO);
-    Material {
-        ka: m.ka + add,
-        ..m
-    }
-}
-
-/// The metallic value used without a metallic-roughness texture: `metallicFactor` clamped to
-/// [0, 1], but 0 where a factor of exactly 1 does not describe the surface: with a base colour
-/// texture (exporters write factor 1 next to a `metallicRoughnessTexture`, which here could not
-/// be used, and whose values are mostly dielectric), and
-/// for the glTF default material (no material at all, a white metal). Without an environment a
-/// metal has no ambient or diffuse term, so either would render black apart from highlights.
-pub(crate) fn assumed_metallic(m: &GltfMaterial) -> f32 {
-    let factor = if m.metallic.is_finite() {
-        m.metallic.clamp(0.0, 1.0)
-    } else {
-        1.0
-    };
-    if factor == 1.0 && (m.base_color_texture.is_some() || *m == GltfMaterial::default()) {
-        0.0
-    } else {
-        factor
-    }
-}
-
-/// Files may hold negative or NaN values; the model needs finite non-negative ones.
-fn sanitize(m: Material) -> Material {
-    let v = |x: Vec3| {
-        Vec3::new(
-            if x.x.is_finite() { x.x.max(0.0) } else { 0.0 },
-            if x.y.is_finite() { x.y.max(0.0) } else { 0.0 },
-            if x.z.is_finite() { x.z.max(0.0) } else { 0.0 },
-        )
-    };
-    let n = if m.n.is_finite() { m.n.max(0.0) } else { 0.0 };
-    Material::new(v(m.ka), v(m.kd), v(m.ks), n)
 }
 
 /// A KHR_lights_punctual light, moved by the object's matrix `m`, before [`expose_file_lights`].

@@ -1,35 +1,24 @@
-//! What a file's materials add to the lecture's coefficients: the diffuse, emissive and
-//! metallic-roughness textures, the emission, the alpha mode (cutoff or blend opacity) and
-//! double-sidedness, and the decoding of the texture images (once per image).
+//! The textures of a file's materials (diffuse, emissive, metallic-roughness): which can be
+//! used, and their images decoded once per scene, in parallel, shared by every object.
 
 use std::collections::HashMap;
 use std::hash::{DefaultHasher, Hash, Hasher};
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use illum_mesh::{AlphaMode, ImageSource, ModelMaterial, TextureRef, Wrap};
+use illum_mesh::{ImageSource, ModelMaterial, TextureRef, Wrap};
 use illum_raster::{Texture, WrapMode};
 use rayon::prelude::*;
 
-/// The per-material extras of one object, beside its [`illum_lighting::Material`]s.
+/// The textures of one object's materials, one entry per material of the file.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct Extras {
+pub(super) struct FileTextures {
     /// The diffuse texture of each material, if any.
     pub textures: Vec<Option<Arc<Texture>>>,
     /// The emissive texture (sRGB colour) of each material, if any.
     pub emissive_textures: Vec<Option<Arc<Texture>>>,
     /// The metallic-roughness texture (linear data) of each material, if any.
     pub metal_rough: Vec<Option<Arc<Texture>>>,
-    /// Texture alpha below which a sample is discarded (`cutoff / base alpha`), per material;
-    /// 0 for opaque materials (nothing is discarded).
-    pub alpha_cutoff: Vec<f32>,
-    /// Per material: drawn from both sides, back faces lit with the flipped normal.
-    pub double_sided: Vec<bool>,
-    /// Per material: no sample survives (MASK with a constant alpha below the cutoff).
-    pub invisible: Vec<bool>,
-    /// Per material: `Some(a)` when it is blended with constant opacity `a` (glTF BLEND with
-    /// the base colour alpha, MTL `d` below 1).
-    pub opacity: Vec<Option<f32>>,
 }
 
 /// Where a texture's pixels come from, as a cache key: a path, or the hash and length of
@@ -65,7 +54,7 @@ type CacheKey = (Key, WrapMode, WrapMode, bool);
 
 /// Decoded textures shared by every object of a scene, keyed by image, wrap modes and kind.
 #[derive(Default)]
-pub(crate) struct TextureCache {
+pub(super) struct TextureCache {
     map: HashMap<CacheKey, Arc<Texture>>,
 }
 
@@ -117,15 +106,14 @@ fn describe(src: &ImageSource) -> String {
 }
 
 impl TextureCache {
-    /// The extras of `materials`: textures decoded in parallel (each image once per cache),
-    /// alpha modes and sides. A texture that cannot be used leaves its material untextured and
-    /// adds a note.
-    pub fn extras(
+    /// The textures of `materials`, decoded in parallel (each image once per cache). A texture
+    /// that cannot be used leaves its material untextured and adds a note.
+    pub fn textures(
         &mut self,
         materials: &[ModelMaterial],
         has_uvs: bool,
         notes: &mut Vec<String>,
-    ) -> Extras {
+    ) -> FileTextures {
         let name = |m: &ModelMaterial| match m {
             ModelMaterial::Gltf(g) => g.name.clone().unwrap_or_else(|| "unnamed".to_owned()),
             ModelMaterial::Mtl(m) => m.name.clone(),
@@ -222,47 +210,10 @@ impl TextureCache {
         let textures = lookup.next().unwrap_or_default();
         let emissive_textures = lookup.next().unwrap_or_default();
         let metal_rough = lookup.next().unwrap_or_default();
-        let mut extras = Extras {
+        FileTextures {
             textures,
             emissive_textures,
             metal_rough,
-            ..Extras::default()
-        };
-        for (m, tex) in materials.iter().zip(&extras.textures) {
-            let (cutoff, double_sided, invisible, opacity) = match m {
-                ModelMaterial::Gltf(g) => {
-                    let a = g.base_color[3];
-                    let a = if a.is_finite() {
-                        a.clamp(0.0, 1.0)
-                    } else {
-                        1.0
-                    };
-                    let c = if g.alpha_cutoff.is_finite() {
-                        g.alpha_cutoff.max(0.0)
-                    } else {
-                        0.5
-                    };
-                    match g.alpha_mode {
-                        // alpha = a T_a >= c  <=>  T_a >= c / a.
-                        AlphaMode::Mask if tex.is_some() && a > 0.0 => {
-                            (c / a, g.double_sided, false, None)
-                        }
-                        AlphaMode::Mask => (0.0, g.double_sided, a < c, None),
-                        AlphaMode::Opaque => (0.0, g.double_sided, false, None),
-                        AlphaMode::Blend => (0.0, g.double_sided, false, Some(a)),
-                    }
-                }
-                // MTL `d` (dissolve, the loader's reading of `Tr = 1 - d` too): below 1, blended.
-                ModelMaterial::Mtl(m) => {
-                    let d = m.d.filter(|d| d.is_finite() && *d < 1.0);
-                    (0.0, false, false, d.map(|d| d.max(0.0)))
-                }
-            };
-            extras.alpha_cutoff.push(cutoff);
-            extras.double_sided.push(double_sided);
-            extras.invisible.push(invisible);
-            extras.opacity.push(opacity);
         }
-        extras
     }
 }

@@ -1,0 +1,244 @@
+//! Prepared scenes: every object loaded, moved to world space, its normals and materials
+//! resolved, the camera and lights chosen, once, so that [`Prepared::render`] only draws.
+
+mod camera;
+mod frame;
+mod info;
+mod lights;
+mod limits;
+mod material;
+mod object;
+mod textures;
+mod tracer;
+
+use std::fmt;
+use std::path::PathBuf;
+
+use glam::Mat4;
+use illum_image::Image;
+use illum_lighting::Lighting;
+use illum_mesh::Model;
+use illum_raster::{Camera, Renderer, Settings};
+use illum_trace::TriangleBvh;
+
+pub use info::{CameraInfo, LightInfo, MaterialInfo, SceneInfo};
+use object::{Loader, Object, bounds_of};
+use tracer::{Tracer, build_tracer};
+
+use crate::spec::{RenderMethod, RenderSpec};
+use crate::{Scene, SceneError};
+
+/// Meshes loaded, transformed to world space, normals computed, materials resolved: ready for
+/// many frames.
+pub struct Prepared {
+    objects: Vec<Object>,
+    camera: Camera,
+    lighting: Lighting,
+    settings: Settings,
+    render: RenderSpec,
+    shadows: bool,
+    tracer: Tracer,
+    origin: PathBuf,
+    info: SceneInfo,
+}
+
+impl fmt::Debug for Prepared {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Prepared")
+            .field("origin", &self.origin)
+            .field("info", &self.info)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Prepared {
+    /// Loads and prepares every object of `scene`, chooses the camera and the lights, and checks
+    /// the frame's limits. All the work that does not depend on the frame happens here.
+    pub fn new(scene: &Scene) -> Result<Self, SceneError> {
+        let origin = &scene.origin;
+        limits::check(scene)?;
+        let path = scene.render.method == RenderMethod::Path;
+        let needs_bvh = path || scene.shading.shadows;
+
+        let mut loader = Loader::default();
+        let mut objects = Vec::with_capacity(scene.objects.len());
+        // Model files with their object's matrix, for their cameras and lights.
+        let mut models: Vec<(Model, Mat4)> = Vec::new();
+        for (i, spec) in scene.objects.iter().enumerate() {
+            let (object, model) = loader.object(scene, i, spec, needs_bvh)?;
+            objects.push(object);
+            if let Some(model) = model {
+                models.push((model, spec.transform.matrix()));
+            }
+        }
+        let Loader {
+            infos: materials,
+            mut notes,
+            ..
+        } = loader;
+        let bounds = bounds_of(&objects);
+        let (camera, camera_source, cameras) = camera::choose(scene, &models, &objects, &bounds)?;
+        let lights = lights::choose(scene, &models, &bounds, &camera, &mut notes);
+        let lighting = Lighting {
+            ambient: scene.ambient,
+            lights: lights.iter().map(|l| l.light).collect(),
+            specular: scene.shading.specular,
+        };
+        lighting
+            .validate()
+            .map_err(|e| SceneError::input(origin, e.to_string()))?;
+
+        let settings = Settings {
+            width: scene.image.width,
+            height: scene.image.height,
+            samples: scene.image.samples,
+            background: scene.image.background,
+            shading: scene.shading.mode,
+            interpolation: scene.shading.interpolation,
+            cull_backfaces: scene.shading.cull_backfaces,
+        };
+        let info = SceneInfo {
+            width: settings.width,
+            height: settings.height,
+            samples: settings.samples,
+            objects: objects.len(),
+            vertices: objects.iter().map(|o| o.positions.len()).sum(),
+            triangles: objects.iter().map(|o| o.triangle_count).sum(),
+            polygons: objects.iter().map(|o| o.polygon_count).sum(),
+            bounds,
+            materials,
+            lights,
+            cameras,
+            camera,
+            camera_source,
+            notes,
+        };
+        let tracer = if needs_bvh {
+            build_tracer(&objects, &lighting, &camera, &settings, path)
+                .map_err(|e| SceneError::input(origin, e.to_string()))?
+        } else {
+            Tracer::None
+        };
+        Ok(Self {
+            objects,
+            camera,
+            lighting,
+            settings,
+            render: scene.render,
+            shadows: scene.shading.shadows,
+            tracer,
+            origin: origin.clone(),
+            info,
+        })
+    }
+
+    /// Renders one frame: linear RGB with alpha = coverage, by the scene's `[render] method`.
+    ///
+    /// Raster: reuses `renderer`'s buffers (the only allocations are the list of draw calls and
+    /// the returned image) and, with `[shading] shadows`, asks the BVH built by
+    /// [`Prepared::new`] which lights each shaded point sees. Path: [`Prepared::render_path`].
+    pub fn render(&self, renderer: &mut Renderer) -> Result<Image, SceneError> {
+        self.render_with_progress(renderer, &|_, _| {})
+    }
+
+    /// As [`Prepared::render`], calling `progress(done, total)` as the frame advances: after each
+    /// image row in path mode (from several threads), once at the end of a rasterized frame.
+    pub fn render_with_progress(
+        &self,
+        renderer: &mut Renderer,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<Image, SceneError> {
+        if let Tracer::Path(scene, camera) = &self.tracer
+            && self.render.method == RenderMethod::Path
+        {
+            return self.trace(scene, camera, progress);
+        }
+        let frame = self.raster_frame(renderer)?;
+        progress(1, 1);
+        Image::from_pixels(frame.width(), frame.height(), frame.pixels().to_vec())
+            .map_err(|e| SceneError::input(&self.origin, e.to_string()))
+    }
+
+    /// The path-traced frame, whatever the scene's method (the BVH and the path scene are built
+    /// by [`Prepared::new`] only when the method is path; `None` otherwise).
+    ///
+    /// Each pixel averages the rasterizer's `S x S` sub-sample positions, `spp` paths each; a
+    /// sub-sample whose camera ray escapes counts as the background, as in the rasterizer, so
+    /// the two agree pixel by pixel wherever they agree on coverage (an escaped *secondary* ray
+    /// sees the environment radiance `Ia` in the physical normalization).
+    #[must_use]
+    pub fn render_path(&self, progress: &(dyn Fn(usize, usize) + Sync)) -> Option<Image> {
+        match &self.tracer {
+            Tracer::Path(scene, camera) => self.trace(scene, camera, progress).ok(),
+            _ => None,
+        }
+    }
+
+    /// The scene's `[render]` settings.
+    #[must_use]
+    pub fn render_spec(&self) -> &RenderSpec {
+        &self.render
+    }
+
+    /// The BVH over every world-space triangle, built when shadows or path tracing were asked
+    /// for.
+    #[must_use]
+    pub fn bvh(&self) -> Option<&TriangleBvh> {
+        self.tracer.bvh()
+    }
+
+    /// Triangles drawn per frame (after triangulation; polygons of n corners count n - 2).
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.info.triangles
+    }
+
+    /// Source polygons over all objects.
+    #[must_use]
+    pub fn polygon_count(&self) -> usize {
+        self.info.polygons
+    }
+
+    /// Counts, bounds, materials, lights and cameras, for `illum info`.
+    #[must_use]
+    pub fn info(&self) -> SceneInfo {
+        self.info.clone()
+    }
+
+    /// What the loaders and the material mapping skipped or changed (unused primitives, textures
+    /// that could not be used, ...), one sentence each; empty for most scenes.
+    #[must_use]
+    pub fn notes(&self) -> &[String] {
+        &self.info.notes
+    }
+
+    /// Image width.
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.settings.width
+    }
+
+    /// Image height.
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.settings.height
+    }
+
+    /// The camera used.
+    #[must_use]
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// The lighting used (ambient, lights, specular model).
+    #[must_use]
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
+    }
+
+    /// The frame settings used.
+    #[must_use]
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+}
