@@ -10,10 +10,16 @@
 //!                                  cost against triangles and pixels: two tables and
 //!                                  docs/images/perf-scaling.png
 //! cargo xtask figures [--check]    render (or check) the lecture's figures in docs/images/
+//! cargo xtask same-bits REV [--models DIR]
+//!                                  render scenes/*.toml and scenes/bench/*.toml (and every
+//!                                  .gltf/.glb/.obj under DIR at 320 x 240, Phong and Gouraud)
+//!                                  with the release `illum` of git revision REV and of the
+//!                                  working tree; fails unless the EXR files are byte-identical
 //! ```
 
 mod bench;
 mod figures;
+mod same_bits;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -28,7 +34,8 @@ use illum_tests::{
 };
 
 const USAGE: &str = "usage: cargo xtask render [SCENE...] | cargo xtask golden [--bless] | \
-cargo xtask bench [--sweep] [--frames N] [--rounds R] | cargo xtask figures [--check]";
+cargo xtask bench [--sweep] [--frames N] [--rounds R] | cargo xtask figures [--check] | \
+cargo xtask same-bits REV [--models DIR]";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -45,6 +52,7 @@ fn main() -> ExitCode {
             [flag] if flag == "--check" => figures::run(true, &workspace_root()),
             _ => Err("usage: cargo xtask figures [--check]".to_owned()),
         },
+        Some("same-bits") => same_bits::main(&args[1..]),
         Some("-h" | "--help") | None => {
             println!("{USAGE}");
             return ExitCode::SUCCESS;
