@@ -5,7 +5,8 @@
 //! The revision is checked out in a `git worktree` at `target/same-bits/rev/` and built there
 //! with its own target directory (`target/same-bits/rev-target/`), so the working tree's build is
 //! left alone; both are kept between runs so that a second run rebuilds only what changed. The
-//! working tree's binary is the ordinary `cargo build --release -p illum`.
+//! working tree's binary is the ordinary `cargo build --release -p illum`, built first and
+//! copied aside, so that edits made while the revision builds do not reach the run.
 //!
 //! Both binaries render the working tree's `scenes/*.toml` and `scenes/bench/*.toml` at their own
 //! size and, with `--models DIR`, every `.gltf`, `.glb` and `.obj` under DIR at 320 x 240 in Phong
@@ -58,8 +59,10 @@ pub fn main(args: &[String]) -> Result<(), String> {
     println!("same-bits: {rev} ({}) against the working tree", &sha[..12]);
 
     let jobs = jobs(&root, models.as_deref())?;
+    // The working tree first, and its binary copied aside: edits made while the revision
+    // builds do not reach this run.
+    let work_exe = build_working_tree(&root, &work_dir)?;
     let rev_exe = build_revision(&root, &work_dir, &sha)?;
-    let work_exe = build_working_tree(&root)?;
 
     let out_rev = work_dir.join("out").join("rev");
     let out_work = work_dir.join("out").join("work");
@@ -216,10 +219,15 @@ fn build_revision(root: &Path, work_dir: &Path, sha: &str) -> Result<PathBuf, St
     Ok(target.join("release").join(exe_name()))
 }
 
-/// Builds the working tree's release `illum` (its ordinary target directory).
-fn build_working_tree(root: &Path) -> Result<PathBuf, String> {
+/// Builds the working tree's release `illum` (its ordinary target directory) and copies it
+/// to `work_dir/work-illum`.
+fn build_working_tree(root: &Path, work_dir: &Path) -> Result<PathBuf, String> {
     cargo_build(root, None)?;
-    Ok(root.join("target").join("release").join(exe_name()))
+    let built = root.join("target").join("release").join(exe_name());
+    std::fs::create_dir_all(work_dir).map_err(|e| format!("{}: {e}", work_dir.display()))?;
+    let copy = work_dir.join(format!("work-{}", exe_name()));
+    std::fs::copy(&built, &copy).map_err(|e| format!("{}: {e}", built.display()))?;
+    Ok(copy)
 }
 
 fn cargo_build(dir: &Path, target: Option<&Path>) -> Result<(), String> {
