@@ -1,15 +1,61 @@
-//! One rasterized frame of a prepared scene: its objects as draw calls, their materials' maps
-//! as the rasterizer's surfaces, the shadow rays when asked for.
+//! The frames of a prepared scene, by the scene's `[render] method`: rasterized (its objects as
+//! draw calls, their materials' maps as the rasterizer's surfaces, shadow rays when asked for)
+//! or path traced.
 
+use glam::Vec3;
+use illum_image::Image;
 use illum_raster::{DrawMesh, Framebuffer, MetalRough, Renderer, Surface, Texture, Visibility};
-use illum_trace::ShadowTester;
+use illum_trace::{Normalization, PathCamera, PathScene, PathSettings, ShadowTester};
 
 use super::Prepared;
 use super::object::Object;
-use super::tracer::Shadows;
+use super::tracer::{Shadows, Tracer};
 use crate::SceneError;
+use crate::spec::RenderMethod;
 
 impl Prepared {
+    /// Renders one frame: linear RGB with alpha = coverage, by the scene's `[render] method`.
+    ///
+    /// Raster: reuses `renderer`'s buffers (the only allocations are the list of draw calls and
+    /// the returned image) and, with `[shading] shadows`, asks the BVH built by
+    /// [`Prepared::new`] which lights each shaded point sees. Path: [`Prepared::render_path`].
+    pub fn render(&self, renderer: &mut Renderer) -> Result<Image, SceneError> {
+        self.render_with_progress(renderer, &|_, _| {})
+    }
+
+    /// As [`Prepared::render`], calling `progress(done, total)` as the frame advances: after each
+    /// image row in path mode (from several threads), once at the end of a rasterized frame.
+    pub fn render_with_progress(
+        &self,
+        renderer: &mut Renderer,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<Image, SceneError> {
+        if let Tracer::Path(scene, camera) = &self.tracer
+            && self.render.method == RenderMethod::Path
+        {
+            return self.trace(scene, camera, progress);
+        }
+        let frame = self.raster_frame(renderer)?;
+        progress(1, 1);
+        Image::from_pixels(frame.width(), frame.height(), frame.pixels().to_vec())
+            .map_err(|e| SceneError::input(&self.origin, e.to_string()))
+    }
+
+    /// The path-traced frame, whatever the scene's method (the BVH and the path scene are built
+    /// by [`Prepared::new`] only when the method is path; `None` otherwise).
+    ///
+    /// Each pixel averages the rasterizer's `S x S` sub-sample positions, `spp` paths each; a
+    /// sub-sample whose camera ray escapes counts as the background, as in the rasterizer, so
+    /// the two agree pixel by pixel wherever they agree on coverage (an escaped *secondary* ray
+    /// sees the environment radiance `Ia` in the physical normalization).
+    #[must_use]
+    pub fn render_path(&self, progress: &(dyn Fn(usize, usize) + Sync)) -> Option<Image> {
+        match &self.tracer {
+            Tracer::Path(scene, camera) => self.trace(scene, camera, progress).ok(),
+            _ => None,
+        }
+    }
+
     /// Rasterizes one frame, whatever the scene's `[render] method`, and lends `renderer`'s
     /// framebuffer: linear RGB with alpha = coverage, row 0 on top. Nothing is copied, so a
     /// caller that renders many frames (a benchmark, a preview loop) pays for the frame only.
@@ -90,5 +136,41 @@ impl Prepared {
                 source,
             })?;
         Ok(frame)
+    }
+
+    /// The path-traced frame of the path scene `scene` seen by `camera` (see
+    /// [`Prepared::render_path`]), escaped camera rays showing the background.
+    pub(super) fn trace(
+        &self,
+        scene: &PathScene,
+        camera: &PathCamera,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<Image, SceneError> {
+        let r = &self.render;
+        let settings = PathSettings {
+            samples_per_axis: self.settings.samples,
+            spp: r.spp,
+            max_bounces: r.bounces,
+            seed: r.seed,
+            normalization: r.normalization,
+            // The lecture's reading keeps its local ambient term Ka Ia (black environment); the
+            // physical one makes Ia the environment's radiance.
+            local_ambient: r.normalization == Normalization::Lecture,
+            shadows: true,
+            ..PathSettings::default()
+        };
+        let mut pixels = illum_trace::render_path(scene, camera, &settings, progress);
+        let bg = self.settings.background;
+        if bg != Vec3::ZERO {
+            for p in &mut pixels {
+                // render_path leaves escaped camera rays black (RGB premultiplied by coverage).
+                let rest = 1.0 - p[3];
+                p[0] += rest * bg.x;
+                p[1] += rest * bg.y;
+                p[2] += rest * bg.z;
+            }
+        }
+        Image::from_pixels(self.settings.width, self.settings.height, pixels)
+            .map_err(|e| SceneError::input(&self.origin, e.to_string()))
     }
 }

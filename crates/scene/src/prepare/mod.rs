@@ -15,10 +15,9 @@ use std::fmt;
 use std::path::PathBuf;
 
 use glam::Mat4;
-use illum_image::Image;
 use illum_lighting::Lighting;
 use illum_mesh::Model;
-use illum_raster::{Camera, Renderer, Settings};
+use illum_raster::{Camera, Settings};
 use illum_trace::TriangleBvh;
 
 pub use info::{CameraInfo, LightInfo, MaterialInfo, SceneInfo};
@@ -130,48 +129,6 @@ impl Prepared {
             origin: origin.clone(),
             info,
         })
-    }
-
-    /// Renders one frame: linear RGB with alpha = coverage, by the scene's `[render] method`.
-    ///
-    /// Raster: reuses `renderer`'s buffers (the only allocations are the list of draw calls and
-    /// the returned image) and, with `[shading] shadows`, asks the BVH built by
-    /// [`Prepared::new`] which lights each shaded point sees. Path: [`Prepared::render_path`].
-    pub fn render(&self, renderer: &mut Renderer) -> Result<Image, SceneError> {
-        self.render_with_progress(renderer, &|_, _| {})
-    }
-
-    /// As [`Prepared::render`], calling `progress(done, total)` as the frame advances: after each
-    /// image row in path mode (from several threads), once at the end of a rasterized frame.
-    pub fn render_with_progress(
-        &self,
-        renderer: &mut Renderer,
-        progress: &(dyn Fn(usize, usize) + Sync),
-    ) -> Result<Image, SceneError> {
-        if let Tracer::Path(scene, camera) = &self.tracer
-            && self.render.method == RenderMethod::Path
-        {
-            return self.trace(scene, camera, progress);
-        }
-        let frame = self.raster_frame(renderer)?;
-        progress(1, 1);
-        Image::from_pixels(frame.width(), frame.height(), frame.pixels().to_vec())
-            .map_err(|e| SceneError::input(&self.origin, e.to_string()))
-    }
-
-    /// The path-traced frame, whatever the scene's method (the BVH and the path scene are built
-    /// by [`Prepared::new`] only when the method is path; `None` otherwise).
-    ///
-    /// Each pixel averages the rasterizer's `S x S` sub-sample positions, `spp` paths each; a
-    /// sub-sample whose camera ray escapes counts as the background, as in the rasterizer, so
-    /// the two agree pixel by pixel wherever they agree on coverage (an escaped *secondary* ray
-    /// sees the environment radiance `Ia` in the physical normalization).
-    #[must_use]
-    pub fn render_path(&self, progress: &(dyn Fn(usize, usize) + Sync)) -> Option<Image> {
-        match &self.tracer {
-            Tracer::Path(scene, camera) => self.trace(scene, camera, progress).ok(),
-            _ => None,
-        }
     }
 
     /// The scene's `[render]` settings.

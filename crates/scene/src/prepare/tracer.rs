@@ -1,16 +1,13 @@
 //! The ray-traced part of a prepared scene: one BVH over every world-space triangle, the
-//! rasterizer's shadow rays through it, and the path-traced frame.
+//! rasterizer's shadow rays through it, and the path tracer's scene and camera.
 
 use glam::Vec3;
-use illum_image::Image;
 use illum_lighting::{Incidence, Lighting};
 use illum_raster::{Camera, Settings, Visibility};
-use illum_trace::{Normalization, PathCamera, PathScene, PathSettings, ShadowTester, TriangleBvh};
+use illum_trace::{PathCamera, PathScene, ShadowTester, TriangleBvh};
 
-use super::Prepared;
 use super::material::with_emission;
 use super::object::Object;
-use crate::SceneError;
 
 /// The ray-traced part of a prepared scene.
 pub(super) enum Tracer {
@@ -141,42 +138,4 @@ pub(super) fn build_tracer(
         settings.height,
     )?;
     Ok(Tracer::Path(Box::new(scene), camera))
-}
-
-impl Prepared {
-    /// The path-traced frame of the path scene `scene` seen by `camera` (see
-    /// [`Prepared::render_path`]), escaped camera rays showing the background.
-    pub(super) fn trace(
-        &self,
-        scene: &PathScene,
-        camera: &PathCamera,
-        progress: &(dyn Fn(usize, usize) + Sync),
-    ) -> Result<Image, SceneError> {
-        let r = &self.render;
-        let settings = PathSettings {
-            samples_per_axis: self.settings.samples,
-            spp: r.spp,
-            max_bounces: r.bounces,
-            seed: r.seed,
-            normalization: r.normalization,
-            // The lecture's reading keeps its local ambient term Ka Ia (black environment); the
-            // physical one makes Ia the environment's radiance.
-            local_ambient: r.normalization == Normalization::Lecture,
-            shadows: true,
-            ..PathSettings::default()
-        };
-        let mut pixels = illum_trace::render_path(scene, camera, &settings, progress);
-        let bg = self.settings.background;
-        if bg != Vec3::ZERO {
-            for p in &mut pixels {
-                // render_path leaves escaped camera rays black (RGB premultiplied by coverage).
-                let rest = 1.0 - p[3];
-                p[0] += rest * bg.x;
-                p[1] += rest * bg.y;
-                p[2] += rest * bg.z;
-            }
-        }
-        Image::from_pixels(self.settings.width, self.settings.height, pixels)
-            .map_err(|e| SceneError::input(&self.origin, e.to_string()))
-    }
 }
