@@ -540,6 +540,8 @@ fn squarings<W: Wide>(x: W, mut k: u32) -> W {
 /// `x^e` per lane for `x >= 0`, as [`Lighting::shade_batch`] raises its powers: repeated
 /// squaring for integer `e` in `0..=1024` (relative error about `e * 2^-24`, and `+0` where
 /// the power would be below `2^-126`, the smallest normal `f32`), libm's `powf` otherwise.
+/// A test hook (feature `testing`).
+#[cfg(feature = "testing")]
 #[must_use]
 pub fn pow_lanes(x: &Lanes, e: f32) -> Lanes {
     let mut out = [0.0; LANES];
@@ -984,8 +986,9 @@ impl Lighting {
         shade_lanes::<sse::F8, _>(self, materials, points, eye)
     }
 
-    /// [`Lighting::shade_batch_each`] in SSE registers whatever the CPU (for tests).
-    #[doc(hidden)]
+    /// [`Lighting::shade_batch_each`] in SSE registers whatever the CPU. A test hook (feature
+    /// `testing`), for tests that compare the two lane types.
+    #[cfg(feature = "testing")]
     #[must_use]
     pub fn shade_batch_each_sse(
         &self,
@@ -996,9 +999,9 @@ impl Lighting {
         shade_lanes::<sse::F8, _>(self, materials, points, eye)
     }
 
-    /// [`Lighting::shade_batch`] in SSE registers whatever the CPU (for tests that compare
-    /// the two lane types).
-    #[doc(hidden)]
+    /// [`Lighting::shade_batch`] in SSE registers whatever the CPU. A test hook (feature
+    /// `testing`), for tests and benchmarks that compare the two lane types.
+    #[cfg(feature = "testing")]
     #[must_use]
     pub fn shade_batch_sse(
         &self,

@@ -48,7 +48,9 @@ mod material;
 mod model;
 mod power;
 
-pub use batch::{LANES, Lanes, MaterialBatch, PointBatch, pow_lanes};
+#[cfg(feature = "testing")]
+pub use batch::pow_lanes;
+pub use batch::{LANES, Lanes, MaterialBatch, PointBatch};
 pub use error::LightingError;
 pub use light::{Attenuation, Incidence, Light};
 pub use material::Material;

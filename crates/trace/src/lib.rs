@@ -20,6 +20,5 @@ mod triangle;
 pub use bvh::{BuildQuality, Hit, Ray, TriangleBvh};
 pub use error::TraceError;
 pub use path::{Normalization, PathCamera, PathScene, PathSettings, render_path};
-pub use rng::Pcg32;
 pub use shadow::ShadowTester;
 pub use triangle::intersect_triangle;

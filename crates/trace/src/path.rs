@@ -7,7 +7,8 @@ use glam::{Mat4, Vec3};
 use illum_lighting::{Lighting, Material, SpecularModel, blinn_specular, phong_specular, reflect};
 use rayon::prelude::*;
 
-use crate::{Pcg32, Ray, ShadowTester, TraceError, TriangleBvh};
+use crate::rng::Pcg32;
+use crate::{Ray, ShadowTester, TraceError, TriangleBvh};
 
 /// How the lecture's coefficients become a BRDF `f(L, V)`.
 ///
@@ -286,7 +287,7 @@ impl PathScene {
     /// lights, the indirect integral sampled from the BRDF (a mixture of the cosine-weighted
     /// diffuse lobe and the Phong lobe around the mirror direction), and Russian roulette.
     #[must_use]
-    pub fn trace(
+    pub(crate) fn trace(
         &self,
         ray: &Ray,
         eye: Vec3,
