@@ -1,8 +1,8 @@
 //! Shared pieces of illum's end-to-end tests and of `cargo xtask golden`: the example scenes, the
 //! golden images and the comparison (with its stated tolerance) between a render and its golden.
 //!
-//! The tests themselves live in `tests/tests/*.rs` (through the library) and `tests/cli/*.rs`
-//! (through the `illum` binary); see `tests/README.md`.
+//! The tests themselves live in `tests/tests/*.rs` (through the library) and
+//! `crates/cli/tests/cli/*.rs` (through the `illum` binary); see `tests/README.md`.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
