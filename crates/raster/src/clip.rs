@@ -6,6 +6,8 @@ use wide::{CmpGe, CmpGt, CmpLe, f32x4, i32x4};
 
 /// Fixed-point units per sample (8 fractional bits).
 pub(crate) const SUB: i64 = 256;
+/// `log2(SUB)`: a fixed-point coordinate `>> SUB_SHIFT` is its sample, `& (SUB - 1)` the fraction.
+pub(crate) const SUB_SHIFT: u32 = SUB.trailing_zeros();
 /// `1 / SUB`.
 pub(crate) const INV_SUB: f32 = 1.0 / 256.0;
 /// A vertex farther than this from the origin (fixed-point units: 2^19 samples) is clipped

@@ -74,14 +74,27 @@
 //! assert_eq!(centre[3], 1.0);
 //! ```
 
+mod blend;
 mod camera;
 mod clip;
 mod cluster;
+mod forward;
+mod frame;
+mod geometry;
+mod interp;
+mod light;
 mod maps;
-mod raster;
+mod output;
+mod pass1;
 mod render;
+mod scan;
+mod setup;
+mod shade;
 mod stream;
 mod texture;
+mod tile;
+mod tiles;
+mod validate;
 
 use glam::Vec3;
 use illum_lighting::{Incidence, Material};

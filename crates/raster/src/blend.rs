@@ -6,7 +6,7 @@
 //! farthest first (a stable sort: ties keep submission order, so the image depends neither on
 //! the thread count nor on the tile size) and bins them, in that order, into the tiles.
 //!
-//! Per tile, after [`super::shade::shade_tile`], [`blend_tile`] scan-converts each binned
+//! Per tile, after [`crate::shade::shade_tile`], [`blend_tile`] scan-converts each binned
 //! triangle with the same exact coverage rules as pass 1 ([`raster_triangle_with`]), tests
 //! each sample against the opaque depth (no depth write), shades it forward with the frame's
 //! shading mode and composites
@@ -18,136 +18,37 @@
 //! Known limit: the order is per triangle, not per sample; intersecting transparent triangles,
 //! or ones whose centroid order differs from their order at some sample, composite wrongly there.
 
+use crate::frame::{Frame, MAX_RADIANCE, SourceTriangle, tinted};
+use crate::scan::ScanScratch;
+use crate::scan::raster_triangle_with;
+use crate::setup::Blends;
+use crate::shade::ShadeScratch;
+use crate::texture::UvSetup;
+use crate::tile::{EMPTY, Tile};
+use crate::{ShadingMode, Texture};
 use glam::{Vec3, Vec4};
 use illum_lighting::Material;
-use rayon::prelude::*;
-
-use super::shade::SourceTriangle;
-use super::{Chunk, Frame, Grid, MAX_RADIANCE, tinted};
-use crate::raster::{EMPTY, SetupVert, Tile, TileScratch, raster_triangle_with};
-use crate::texture::UvSetup;
-use crate::{ShadingMode, Texture};
-
-/// One blended triangle (or clipped piece of one) ready for the tiles.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct BlendTri {
-    /// Snapped corners, `a = (z, b1/w, b2/w, 1/w)` (or `(z, b1, b2, 1)` screen-linear) in the
-    /// source triangle's barycentrics.
-    v: [SetupVert; 3],
-    /// The source primitive id.
-    id: u32,
-    /// Sort key: clip-space `w` of the source triangle's centroid (view depth).
-    w: f32,
-    /// Inclusive sample bounds `(k0, k1, j0, j1)`.
-    bounds: (i32, i32, i32, i32),
-}
-
-impl BlendTri {
-    /// A blended (sub-)triangle of source primitive `id`, whose source corners are `p`.
-    #[inline]
-    pub(super) fn new(
-        f: &Frame<'_, '_>,
-        v: [SetupVert; 3],
-        id: u32,
-        p: [Vec3; 3],
-        bounds: (i32, i32, i32, i32),
-    ) -> Self {
-        let centroid = (p[0] + p[1] + p[2]) / 3.0;
-        let w = crate::clip::Viewport::transform(&f.vp, centroid).w;
-        Self {
-            v,
-            id,
-            w: if w.is_finite() { w } else { 0.0 },
-            bounds,
-        }
-    }
-}
-
-/// The corners of an unclipped triangle as pass 1 sets them up: `(z, b1 q, b2 q, q)` with
-/// `q = 1/w` (perspective) or `q = 1` (screen-linear), `(b1, b2)` the corner's barycentrics.
-#[inline]
-pub(super) fn corners(v: [crate::clip::ScreenVert; 3], perspective: bool) -> [SetupVert; 3] {
-    let bary = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)];
-    let mut out = [SetupVert {
-        x: 0,
-        y: 0,
-        a: Vec4::ZERO,
-    }; 3];
-    for ((o, s), (b1, b2)) in out.iter_mut().zip(v).zip(bary) {
-        let q = if perspective { s.q } else { 1.0 };
-        *o = SetupVert {
-            x: s.x,
-            y: s.y,
-            a: Vec4::new(s.z, b1 * q, b2 * q, q),
-        };
-    }
-    out
-}
-
-/// The frame's blended triangles, sorted back to front, and per tile the ones it touches.
-#[derive(Debug, Default)]
-pub(super) struct Blends {
-    tris: Vec<BlendTri>,
-    bins: Vec<Vec<u32>>,
-}
-
-impl Blends {
-    /// Whether the frame has no blended triangle (the blend pass and its resolve are skipped).
-    #[inline]
-    pub(super) fn is_empty(&self) -> bool {
-        self.tris.is_empty()
-    }
-
-    /// Gathers the chunks' blended triangles in submission order, sorts them farthest first
-    /// (stable: ties keep submission order) and bins them into the tiles in that order.
-    pub(super) fn collect(&mut self, chunks: &mut [Chunk], grid: &Grid) {
-        self.tris.clear();
-        for ch in chunks {
-            self.tris.append(&mut ch.blend);
-        }
-        let ntiles = grid.ntx * grid.nty;
-        self.bins.resize_with(ntiles, Vec::new);
-        self.bins.truncate(ntiles);
-        for b in &mut self.bins {
-            b.clear();
-        }
-        if self.tris.is_empty() {
-            return;
-        }
-        self.tris.par_sort_by(|a, b| b.w.total_cmp(&a.w));
-        for (i, t) in self.tris.iter().enumerate() {
-            let (k0, k1, j0, j1) = t.bounds;
-            let (tx0, tx1) = (grid.tile_col(k0), grid.tile_col(k1));
-            let (ty0, ty1) = (grid.tile_row(j0), grid.tile_row(j1));
-            for ty in ty0..=ty1 {
-                for tx in tx0..=tx1 {
-                    self.bins[ty * grid.ntx + tx].push(i as u32);
-                }
-            }
-        }
-    }
-}
 
 /// What one blended source triangle needs to shade its samples, fetched once per tile.
-struct TriShade<'t> {
-    material: Material,
-    p: [Vec3; 3],
-    n: [Vec3; 3],
+pub(crate) struct TriShade<'t> {
+    pub(crate) material: Material,
+    pub(crate) p: [Vec3; 3],
+    pub(crate) n: [Vec3; 3],
     /// Vertex colours (white without), Gouraud: the corners' ambient + diffuse colours.
-    c: [Vec3; 3],
+    pub(crate) c: [Vec3; 3],
     /// Gouraud with a texture: the corners' specular parts.
-    spec: [Vec3; 3],
-    alpha: [f32; 3],
-    opacity: f32,
-    flat: Vec3,
-    texture: Option<&'t Texture>,
-    uv: UvSetup,
+    pub(crate) spec: [Vec3; 3],
+    pub(crate) alpha: [f32; 3],
+    pub(crate) opacity: f32,
+    pub(crate) flat: Vec3,
+    pub(crate) texture: Option<&'t Texture>,
+    pub(crate) uv: UvSetup,
     /// The surface and material index when the material has maps (emission, metallic-roughness).
-    maps: Option<(crate::Surface<'t>, usize)>,
+    pub(crate) maps: Option<(crate::Surface<'t>, usize)>,
 }
 
 impl<'t> TriShade<'t> {
-    fn new(f: &Frame<'_, 't>, id: u32) -> Self {
+    pub(crate) fn new(f: &Frame<'_, 't>, id: u32) -> Self {
         let SourceTriangle {
             mesh: m,
             corners: tri,
@@ -242,7 +143,7 @@ impl<'t> TriShade<'t> {
     /// `alpha = a_material T_a sum b_i alpha_i`, the colour by the frame's shading mode (the
     /// texture's RGB multiplying `Ka` and `Kd` as in the opaque path).
     #[inline]
-    fn shade(&self, f: &Frame<'_, '_>, a: Vec4) -> (Vec3, f32) {
+    pub(crate) fn shade(&self, f: &Frame<'_, '_>, a: Vec4) -> (Vec3, f32) {
         let inv_q = 1.0 / a.w;
         let (b1, b2) = (a.y * inv_q, a.z * inv_q);
         let b0 = 1.0 - b1 - b2;
@@ -290,8 +191,9 @@ impl<'t> TriShade<'t> {
 /// the background with alpha 0, opaque ones alpha 1, then every blended triangle binned to the
 /// tile, back to front, is composited over them (see the module documentation). Returns the
 /// number of samples shaded.
-pub(super) fn blend_tile(
-    s: &mut TileScratch,
+pub(crate) fn blend_tile(
+    s: &mut ScanScratch,
+    sh: &mut ShadeScratch,
     f: &Frame<'_, '_>,
     blends: &Blends,
     tile: &Tile,
@@ -299,8 +201,8 @@ pub(super) fn blend_tile(
     bg: Vec3,
 ) -> usize {
     let n = tile.len();
-    let mut color = std::mem::take(&mut s.color);
-    let mut alpha = std::mem::take(&mut s.alpha);
+    let mut color = std::mem::take(&mut sh.color);
+    let mut alpha = std::mem::take(&mut sh.alpha);
     alpha.clear();
     alpha.resize(n, 1.0);
     for ((c, a), &id) in color.iter_mut().zip(&mut alpha).zip(&s.ids[..n]) {
@@ -321,38 +223,7 @@ pub(super) fn blend_tile(
             None
         });
     }
-    s.color = color;
-    s.alpha = alpha;
+    sh.color = color;
+    sh.alpha = alpha;
     shaded
-}
-
-/// The resolve of a frame with blended triangles: each pixel the mean of its S x S samples'
-/// composited colours (the background already in the empty ones) and of their alphas.
-pub(super) fn resolve_tile(
-    s: &TileScratch,
-    tile: &Tile,
-    out: &mut [[f32; 4]],
-    width: usize,
-    ss: usize,
-) {
-    let tw = tile.width();
-    let px0 = tile.x0 as usize / ss;
-    let px1 = tile.x1 as usize / ss;
-    let rows = (tile.y1 - tile.y0) as usize / ss;
-    let inv = 1.0 / (ss * ss) as f32;
-    for py in 0..rows {
-        for px in px0..px1 {
-            let mut sum = Vec3::ZERO;
-            let mut a = 0.0;
-            for sy in 0..ss {
-                let base = (py * ss + sy) * tw + (px - px0) * ss;
-                for k in base..base + ss {
-                    sum += s.color[k];
-                    a += s.alpha[k];
-                }
-            }
-            let c = sum * inv;
-            out[py * width + px] = [c.x, c.y, c.z, a * inv];
-        }
-    }
 }
