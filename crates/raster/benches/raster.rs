@@ -7,7 +7,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
 use illum_lighting::{Light, Lighting, Material, SpecularModel};
-use illum_raster::{Camera, Renderer, Settings, ShadingMode, StageTimes};
+use illum_raster::{Camera, FrameInput, Renderer, Settings, ShadingMode, StageTimes};
 use std::time::Duration;
 
 /// Picks one stage's time.
@@ -45,7 +45,7 @@ fn bench(c: &mut Criterion) {
         group.bench_function(name, |b| {
             b.iter(|| {
                 renderer
-                    .render(&camera, &lighting, &[mesh], &settings)
+                    .render(&FrameInput::new(&camera, &lighting, &[mesh], &settings))
                     .map(|f| f.pixels()[0][3])
             });
         });
@@ -75,7 +75,12 @@ fn bench(c: &mut Criterion) {
                 b.iter_custom(|iters| {
                     let mut total = Duration::ZERO;
                     for _ in 0..iters {
-                        let _ = renderer.render(&camera, &lighting, &[mesh], &settings);
+                        let _ = renderer.render(&FrameInput::new(
+                            &camera,
+                            &lighting,
+                            &[mesh],
+                            &settings,
+                        ));
                         total += pick(&renderer.stage_times());
                     }
                     total

@@ -4,12 +4,17 @@ use bytemuck::cast;
 use glam::{Mat4, Vec3, Vec4};
 use wide::{CmpGe, CmpGt, CmpLe, f32x4, i32x4};
 
-/// Fixed-point units per sample (8 fractional bits).
-pub(crate) const SUB: i64 = 256;
-/// `log2(SUB)`: a fixed-point coordinate `>> SUB_SHIFT` is its sample, `& (SUB - 1)` the fraction.
-pub(crate) const SUB_SHIFT: u32 = SUB.trailing_zeros();
+/// Fractional bits of the fixed-point sample grid: a coordinate `>> SUB_SHIFT` is its sample
+/// column (or row), `& SUB_MASK` its fraction.
+pub(crate) const SUB_SHIFT: u32 = 8;
+/// Fixed-point units per sample.
+pub(crate) const SUB: i64 = 1 << SUB_SHIFT;
+/// The fraction bits of a fixed-point coordinate.
+pub(crate) const SUB_MASK: i32 = (SUB - 1) as i32;
 /// `1 / SUB`.
-pub(crate) const INV_SUB: f32 = 1.0 / 256.0;
+pub(crate) const INV_SUB: f32 = 1.0 / SUB as f32;
+/// `SUB^2`: fixed-point area units per square sample.
+pub(crate) const SUB_AREA: f64 = (SUB * SUB) as f64;
 /// A vertex farther than this from the origin (fixed-point units: 2^19 samples) is clipped
 /// first, which keeps every edge product inside `i64`.
 const LIMIT: f32 = (1u32 << 27) as f32;

@@ -5,35 +5,9 @@
 //! illumination model is [`illum_lighting::Lighting`].
 //!
 //! # Pipeline
-//! 1. **Geometry** (rayon over vertex chunks): each vertex is transformed once, `clip = VP p`,
-//!    divided by `w` and snapped to a sub-sample fixed-point grid (8 fractional bits); with
-//!    [`ClusterBounds`], only the blocks of 64 vertices that clusters facing the eye use.
-//! 2. **Setup and binning** (rayon over triangle chunks): clusters of [`CLUSTER_TRIANGLES`]
-//!    triangles that face away from the eye as a whole are passed over (tested in step 1),
-//!    back faces and zero-area triangles are culled, triangles that cross the near or far
-//!    plane (or leave the integer guard band) are clipped in homogeneous space
-//!    (Sutherland-Hodgman) and each triangle index is appended to the screen tiles its
-//!    bounding box touches, in submission order.
-//! 3. **Visibility** (rayon over bands of tiles, each tile's buffers in cache): within a tile,
-//!    the scanline algorithm: for each sample row the exact integer span `[Q, R)` from the
-//!    edges, then one vector add per sample for depth and the interpolation weights (small
-//!    triangles: three integer edge functions, the same samples by the same top-left rule;
-//!    a box of up to 8 x 8 samples as one coverage mask). Each sample keeps the nearest
-//!    triangle and its perspective barycentrics (deferred).
-//! 4. **Lighting of what is drawn**: Gouraud lights each vertex of a drawn triangle once, flat
-//!    each drawn source polygon once (at its centroid with its face normal).
-//! 5. **Shading and resolve**: each visible sample is shaded once (Phong: eight at a time
-//!    through [`illum_lighting::Lighting::shade_batch`]), or its Gouraud vertex colours are
-//!    interpolated, or its flat face colour looked up; samples are averaged per pixel,
-//!    uncovered samples counting as the background; alpha is the coverage.
-//! 6. **Blending** (only with blended materials, see [`Surface`]): between shading and
-//!    resolve, the transparent triangles binned to the tile, sorted once per frame back to
-//!    front, are scan-converted against the opaque depth and composited over the samples.
-//!
-//! Whole polygons ([`Primitives::Polygons`]) take the lecture's path instead: an active edge
-//! table, the even-odd rule, attributes interpolated along the edges to `Q` and `R` and then
-//! across the span (`I_Q = u I_A + (1 - u) I_B`, `I_P = t I_Q + (1 - t) I_R`), shaded as they
-//! are scan-converted.
+//! Geometry, setup and binning, lighting of what is drawn, then per tile pass 1 (visibility),
+//! pass 2 (shading), blending and resolve: `docs/architecture.md` describes each stage and the
+//! module that implements it, and `docs/performance.md` their cost.
 //!
 //! # Exactness
 //! Span ends are computed exactly from the snapped vertices (integer arithmetic), so triangles
@@ -44,7 +18,7 @@
 //! ```
 //! use glam::Vec3;
 //! use illum_lighting::{Light, Lighting, Material};
-//! use illum_raster::{Camera, DrawMesh, Primitives, Renderer, Settings};
+//! use illum_raster::{Camera, DrawMesh, FrameInput, Primitives, Renderer, Settings};
 //!
 //! // One triangle facing the camera.
 //! let positions = [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
@@ -68,7 +42,8 @@
 //! };
 //! let settings = Settings { width: 64, height: 48, ..Settings::default() };
 //! let mut renderer = Renderer::new();
-//! let frame = renderer.render(&camera, &lighting, &[mesh], &settings).unwrap();
+//! let meshes = [mesh];
+//! let frame = renderer.render(&FrameInput::new(&camera, &lighting, &meshes, &settings)).unwrap();
 //! let centre = frame.pixel(32, 24);
 //! assert!((centre[0] - 0.9).abs() < 1e-5); // Ka Ia + Kd Il (N.L = 1)
 //! assert_eq!(centre[3], 1.0);
@@ -97,7 +72,7 @@ mod tiles;
 mod validate;
 
 use glam::Vec3;
-use illum_lighting::{Incidence, Material};
+use illum_lighting::{Incidence, Lighting, Material};
 
 pub use camera::Camera;
 pub use cluster::{CLUSTER_TRIANGLES, ClusterBounds};
@@ -220,7 +195,7 @@ pub struct DrawMesh<'a> {
     pub clusters: Option<&'a [ClusterBounds]>,
 }
 
-/// The texturing and transparency of one [`DrawMesh`], for [`Renderer::render_textured`].
+/// The texturing and transparency of one [`DrawMesh`], for [`FrameInput::surfaces`].
 ///
 /// Texture coordinates follow glTF: `(0, 0)` is the top-left corner of the image.
 ///
@@ -274,6 +249,77 @@ pub struct Surface<'a> {
     pub emissive_textures: &'a [Option<&'a Texture>],
     /// Per material: a metallic-roughness map for Phong samples (see above). Empty: none.
     pub metal_rough: &'a [Option<MetalRough<'a>>],
+}
+
+/// What one frame draws and how: everything [`Renderer::render`] reads.
+///
+/// ```
+/// # use illum_raster::{Camera, FrameInput, Settings};
+/// # use illum_lighting::Lighting;
+/// let (camera, lighting, settings) = (Camera::default(), Lighting::default(), Settings::default());
+/// let input = FrameInput::new(&camera, &lighting, &[], &settings);
+/// assert!(input.surfaces.is_empty() && input.visibility.is_none());
+/// ```
+#[derive(Clone, Copy)]
+pub struct FrameInput<'a> {
+    /// The view.
+    pub camera: &'a Camera,
+    /// The lights and the specular model.
+    pub lighting: &'a Lighting,
+    /// The objects.
+    pub meshes: &'a [DrawMesh<'a>],
+    /// Size, samples, background, shading mode, interpolation, culling.
+    pub settings: &'a Settings,
+    /// The texturing and transparency of each mesh: empty, or one entry per mesh (`None`:
+    /// untextured and opaque).
+    pub surfaces: &'a [Option<Surface<'a>>],
+    /// Which lights each shaded point sees; `None`: every light everywhere (no shadows).
+    pub visibility: Option<&'a dyn Visibility>,
+}
+
+impl<'a> FrameInput<'a> {
+    /// `meshes` seen by `camera`, lit by every light of `lighting` everywhere, untextured.
+    #[must_use]
+    pub fn new(
+        camera: &'a Camera,
+        lighting: &'a Lighting,
+        meshes: &'a [DrawMesh<'a>],
+        settings: &'a Settings,
+    ) -> Self {
+        Self {
+            camera,
+            lighting,
+            meshes,
+            settings,
+            surfaces: &[],
+            visibility: None,
+        }
+    }
+
+    /// The same frame with the meshes' `surfaces` (empty, or one entry per mesh).
+    #[must_use]
+    pub fn with_surfaces(self, surfaces: &'a [Option<Surface<'a>>]) -> Self {
+        Self { surfaces, ..self }
+    }
+
+    /// The same frame with each light tested against `visibility` (or not, for `None`).
+    #[must_use]
+    pub fn with_visibility(self, visibility: Option<&'a dyn Visibility>) -> Self {
+        Self { visibility, ..self }
+    }
+}
+
+impl std::fmt::Debug for FrameInput<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FrameInput")
+            .field("camera", self.camera)
+            .field("lighting", self.lighting)
+            .field("meshes", &self.meshes.len())
+            .field("settings", self.settings)
+            .field("surfaces", &self.surfaces.len())
+            .field("visibility", &self.visibility.is_some())
+            .finish()
+    }
 }
 
 /// What to scan-convert.
@@ -362,8 +408,79 @@ pub struct FrameStats {
     pub triangles_in: usize,
     /// Triangles (or polygons) left after culling and clipping, handed to the tiles.
     pub triangles_drawn: usize,
-    /// Samples whose colour was computed (deferred: once per visible sample).
+    /// Samples whose colour was computed (deferred: once per visible sample):
+    /// [`PathCounts::shaded`] of `paths`.
     pub samples_shaded: usize,
+    /// How many samples each path of pass 1 and pass 2 handled.
+    pub paths: PathCounts,
+}
+
+/// How many samples each path of the rasterizer handled in one frame, so that a test comparing
+/// two paths can show that both ran, and a profile where the samples went.
+///
+/// Pass 1 counts the samples that each way of drawing a triangle covered (before the depth
+/// test, so overdraw counts twice), but forward Gouraud and whole polygons the samples they
+/// shaded (after it); pass 2 counts the samples that each way of shading a group of four
+/// neighbours shaded or stored.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PathCounts {
+    /// Pass 1: triangles whose samples keep their id and weights for pass 2 (deferred).
+    pub deferred: usize,
+    /// Pass 1: untextured Gouraud triangles, their colours interpolated at each sample.
+    pub forward_gouraud: usize,
+    /// Pass 1: small untextured Phong triangles, their points interpolated into the G-buffer.
+    pub forward_phong: usize,
+    /// Pass 1: triangles of materials with an alpha cutoff, alpha-tested at each sample.
+    pub masked: usize,
+    /// Pass 1: whole polygons, shaded as they are scan-converted (samples shaded).
+    pub polygons: usize,
+    /// Pass 2: groups of forward Phong points of one material, batched from the G-buffer.
+    pub gbuffer_groups: usize,
+    /// Pass 2: groups of colours pass 1 shaded (forward Gouraud), stored as they are.
+    pub forward_groups: usize,
+    /// Pass 2: groups on one untextured triangle, interpolated with one SIMD operation per
+    /// quantity (Phong: batched; Gouraud: stored).
+    pub triangle_groups: usize,
+    /// Pass 2: groups over several triangles, gathered lane by lane into batches.
+    pub mixed_groups: usize,
+    /// Pass 2: groups of mapped materials (emission, metallic-roughness), a material per lane.
+    pub mapped_groups: usize,
+    /// Pass 2: samples shaded one by one (a visibility hook, textures, row ends).
+    pub single: usize,
+    /// The blend pass: samples of blended triangles composited.
+    pub blended: usize,
+}
+
+impl PathCounts {
+    /// Adds `other`'s counts to these.
+    pub(crate) fn add(&mut self, other: &Self) {
+        self.deferred += other.deferred;
+        self.forward_gouraud += other.forward_gouraud;
+        self.forward_phong += other.forward_phong;
+        self.masked += other.masked;
+        self.polygons += other.polygons;
+        self.gbuffer_groups += other.gbuffer_groups;
+        self.forward_groups += other.forward_groups;
+        self.triangle_groups += other.triangle_groups;
+        self.mixed_groups += other.mixed_groups;
+        self.mapped_groups += other.mapped_groups;
+        self.single += other.single;
+        self.blended += other.blended;
+    }
+
+    /// The samples whose colour was computed: the forward ones of pass 1 and every path of
+    /// pass 2 but the stored forward colours ([`FrameStats::samples_shaded`]).
+    #[must_use]
+    pub fn shaded(&self) -> usize {
+        self.forward_gouraud
+            + self.polygons
+            + self.gbuffer_groups
+            + self.triangle_groups
+            + self.mixed_groups
+            + self.mapped_groups
+            + self.single
+            + self.blended
+    }
 }
 
 /// Where a frame's time went (for benchmarks and profiling).

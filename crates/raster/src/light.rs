@@ -274,8 +274,8 @@ pub(crate) fn light_vertices(
 #[cfg(test)]
 mod tests {
     use super::{PENDING_BATCHES, Pending};
-    use glam::{Vec3, Vec3A};
     use crate::interp::GROUP;
+    use glam::{Vec3, Vec3A};
     use illum_lighting::{LANES, Light, Lighting, Material, SpecularModel};
 
     /// Every pushed point comes out once, with the scalar model's colour to the bit (black

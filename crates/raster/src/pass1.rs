@@ -9,11 +9,11 @@ use crate::scan::{raster_triangle, raster_triangle_lazy, raster_triangle_with};
 use crate::setup::{CLIPPED_BIT, Chunk, PolyRec};
 use crate::texture::UvSetup;
 use crate::tile::{FORWARD, GBUFFER, GBuffer, PolyVert, SetupVert, Tile};
-use crate::{Interpolation, Primitives, ShadingMode};
+use crate::{Interpolation, PathCounts, Primitives, ShadingMode};
 use glam::{Vec3, Vec4};
 
-/// Pass 1 of one tile: every binned primitive, in submission order.
-/// Returns the number of samples shaded during scan conversion (polygons).
+/// Pass 1 of one tile: every binned primitive, in submission order. Returns the samples each
+/// path handled (nothing when `count`).
 pub(crate) fn raster_tile(
     s: &mut ScanScratch,
     f: &Frame<'_, '_>,
@@ -22,11 +22,11 @@ pub(crate) fn raster_tile(
     tx: usize,
     ty: usize,
     count: bool,
-) -> usize {
+) -> PathCounts {
     let t = ty * f.grid.ntx + tx;
     s.clear(tile.len(), count);
     let perspective = f.settings.interpolation == Interpolation::Perspective;
-    let mut shaded = 0;
+    let mut counts = PathCounts::default();
     // Written by forward Phong's samples while `s` is lent to the scan conversion.
     let mut gbuf = std::mem::take(&mut s.gbuf);
     for ch in chunks {
@@ -57,15 +57,6 @@ pub(crate) fn raster_tile(
                     && f.settings.shading == ShadingMode::Phong
                     && f.surfaces.get(ch.mesh).is_none_or(Option::is_none)
                     && f.slots.len() < (FORWARD - GBUFFER) as usize;
-                let kind = if forward {
-                    FORWARD_GOURAUD
-                } else if phong {
-                    FORWARD_PHONG
-                } else if masked {
-                    MASKED
-                } else {
-                    DEFERRED
-                };
                 let run = Run {
                     f,
                     tile,
@@ -76,43 +67,64 @@ pub(crate) fn raster_tile(
                     source_face,
                     count,
                 };
-                shaded += match (kind, perspective) {
-                    (FORWARD_GOURAUD, true) => run.entries::<FORWARD_GOURAUD, true>(s, &mut gbuf),
-                    (FORWARD_GOURAUD, false) => run.entries::<FORWARD_GOURAUD, false>(s, &mut gbuf),
-                    (FORWARD_PHONG, true) => run.entries::<FORWARD_PHONG, true>(s, &mut gbuf),
-                    (FORWARD_PHONG, false) => run.entries::<FORWARD_PHONG, false>(s, &mut gbuf),
-                    (MASKED, true) => run.entries::<MASKED, true>(s, &mut gbuf),
-                    (MASKED, false) => run.entries::<MASKED, false>(s, &mut gbuf),
-                    (_, true) => run.entries::<DEFERRED, true>(s, &mut gbuf),
-                    (_, false) => run.entries::<DEFERRED, false>(s, &mut gbuf),
-                };
+                let c = &mut counts;
+                match (forward, phong, masked, perspective) {
+                    (true, _, _, true) => run.entries::<ForwardGouraud, true>(s, &mut gbuf, c),
+                    (true, _, _, false) => run.entries::<ForwardGouraud, false>(s, &mut gbuf, c),
+                    (_, true, _, true) => run.entries::<ForwardPhongKind, true>(s, &mut gbuf, c),
+                    (_, true, _, false) => run.entries::<ForwardPhongKind, false>(s, &mut gbuf, c),
+                    (_, _, true, true) => run.entries::<Masked, true>(s, &mut gbuf, c),
+                    (_, _, true, false) => run.entries::<Masked, false>(s, &mut gbuf, c),
+                    (_, _, _, true) => run.entries::<Deferred, true>(s, &mut gbuf, c),
+                    (_, _, _, false) => run.entries::<Deferred, false>(s, &mut gbuf, c),
+                }
             }
             Primitives::Polygons { .. } => {
                 for &e in entries {
                     let rec = ch.polys[e as usize];
                     let verts = &ch.pverts[rec.start as usize..(rec.start + rec.len) as usize];
-                    shaded += polygon_into_tile(s, f, tile, &rec, verts, count);
+                    counts.polygons += polygon_into_tile(s, f, tile, &rec, verts, count);
                 }
             }
         }
     }
     s.gbuf = gbuf;
-    if count { 0 } else { shaded }
+    if count { PathCounts::default() } else { counts }
 }
 
-/// How pass 1 draws a chunk's triangles: [`Run::entries`] is compiled once for each, and for
-/// each interpolation, so that the loop over a tile's entries keeps only what its kind needs
+/// How pass 1 draws a chunk's triangles: [`Run::entries`] is compiled once for each kind (and
+/// each interpolation), so that the loop over a tile's entries keeps only what its kind needs
 /// in registers.
-pub(crate) const DEFERRED: u8 = 0;
+pub(crate) trait Kind {
+    /// Untextured Gouraud: colours interpolated at each sample, forward.
+    const FORWARD_GOURAUD: bool = false;
+    /// Untextured Phong: the points of small triangles interpolated into the G-buffer.
+    const FORWARD_PHONG: bool = false;
+    /// Materials with an alpha cutoff: the alpha test at each sample.
+    const MASKED: bool = false;
+}
+
+/// Ids and weights for pass 2.
+pub(crate) struct Deferred;
+impl Kind for Deferred {}
 
 /// Untextured Gouraud, shaded forward.
-pub(crate) const FORWARD_GOURAUD: u8 = 1;
+pub(crate) struct ForwardGouraud;
+impl Kind for ForwardGouraud {
+    const FORWARD_GOURAUD: bool = true;
+}
 
 /// Untextured Phong, its small triangles' points interpolated forward into the G-buffer.
-pub(crate) const FORWARD_PHONG: u8 = 2;
+pub(crate) struct ForwardPhongKind;
+impl Kind for ForwardPhongKind {
+    const FORWARD_PHONG: bool = true;
+}
 
 /// Materials with an alpha cutoff: the alpha test at each sample.
-pub(crate) const MASKED: u8 = 3;
+pub(crate) struct Masked;
+impl Kind for Masked {
+    const MASKED: bool = true;
+}
 
 /// One chunk's triangles in one tile.
 #[derive(Clone, Copy)]
@@ -129,13 +141,14 @@ pub(crate) struct Run<'r, 'f, 'm> {
 }
 
 impl Run<'_, '_, '_> {
-    /// Scan-converts the run's entries in the tile's bin, in submission order, as `KIND` draws
-    /// them; returns the samples shaded forward.
-    pub(crate) fn entries<const KIND: u8, const PERSPECTIVE: bool>(
+    /// Scan-converts the run's entries in the tile's bin, in submission order, as `K` draws
+    /// them; adds the samples of each path to `counts`.
+    pub(crate) fn entries<K: Kind, const PERSPECTIVE: bool>(
         self,
         s: &mut ScanScratch,
         gbuf: &mut GBuffer,
-    ) -> usize {
+        counts: &mut PathCounts,
+    ) {
         let Self {
             f,
             tile,
@@ -146,26 +159,26 @@ impl Run<'_, '_, '_> {
             source_face,
             count,
         } = self;
-        let mut shaded = 0;
+        let (mut shaded, mut forward, mut deferred) = (0, 0, 0);
         for &e in entries {
             if e & CLIPPED_BIT != 0 {
                 let (v, id) = &ch.clipped[(e & !CLIPPED_BIT) as usize];
-                if KIND == FORWARD_PHONG && small(v) {
+                if K::FORWARD_PHONG && small(v) {
                     let t = (id - info.prim_base) as usize;
                     let (tri, face) = (triangles[t], source_face[t]);
                     let g = &mut *gbuf;
                     let id = ForwardPhong::id(f, ch.mesh, face);
-                    raster_triangle_lazy(s, tile, *v, id, false, move || {
+                    forward += raster_triangle_lazy(s, tile, *v, id, false, move || {
                         let fp = ForwardPhong::new(f, ch.mesh, tri);
                         move |i, a| {
                             fp.write(g, i, a);
                             Some(a)
                         }
                     });
-                } else if KIND == MASKED {
-                    raster_masked(s, f, tile, v, *id, count, ch.mesh);
+                } else if K::MASKED {
+                    deferred += raster_masked(s, f, tile, v, *id, count, ch.mesh);
                 } else {
-                    raster_triangle(s, tile, v, *id, count);
+                    deferred += raster_triangle(s, tile, v, *id, count);
                 }
                 continue;
             }
@@ -197,18 +210,18 @@ impl Run<'_, '_, '_> {
                     a: Vec4::new(c.z, 0.0, q[2], q[2]),
                 },
             ];
-            if KIND == FORWARD_PHONG && small(&v) {
+            if K::FORWARD_PHONG && small(&v) {
                 let face = source_face[(e - info.prim_base) as usize];
                 let g = &mut *gbuf;
                 let id = ForwardPhong::id(f, ch.mesh, face);
-                raster_triangle_lazy(s, tile, v, id, false, move || {
+                forward += raster_triangle_lazy(s, tile, v, id, false, move || {
                     let fp = ForwardPhong::new(f, ch.mesh, tri);
                     move |i, a| {
                         fp.write(g, i, a);
                         Some(a)
                     }
                 });
-            } else if KIND == FORWARD_GOURAUD {
+            } else if K::FORWARD_GOURAUD {
                 let t = (e - info.prim_base) as usize;
                 let done = &mut shaded;
                 raster_triangle_lazy(s, tile, v, FORWARD, false, move || {
@@ -218,13 +231,20 @@ impl Run<'_, '_, '_> {
                         Some(gouraud_sample(&c, a))
                     }
                 });
-            } else if KIND == MASKED {
-                raster_masked(s, f, tile, &{ v }, e, count, ch.mesh);
+            } else if K::MASKED {
+                deferred += raster_masked(s, f, tile, &{ v }, e, count, ch.mesh);
             } else {
-                raster_triangle(s, tile, &{ v }, e, count);
+                deferred += raster_triangle(s, tile, &{ v }, e, count);
             }
         }
-        shaded
+        // Masked runs hold the alpha-tested triangles (and those of other materials).
+        if K::MASKED {
+            counts.masked += deferred;
+        } else {
+            counts.deferred += deferred;
+        }
+        counts.forward_phong += forward;
+        counts.forward_gouraud += shaded;
     }
 }
 

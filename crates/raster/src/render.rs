@@ -16,8 +16,8 @@ use crate::setup::{Blends, Chunk, setup};
 use crate::tiles::{TileScratch, count_tiles, draw_tiles, ensure_scratch};
 use crate::validate::{validate_meshes, validate_surfaces};
 use crate::{
-    Camera, DrawMesh, FrameStats, Framebuffer, RasterError, Settings, ShadingMode, StageTimes,
-    Surface, Visibility,
+    Camera, DrawMesh, FrameInput, FrameStats, Framebuffer, RasterError, Settings, ShadingMode,
+    StageTimes, Surface, Visibility,
 };
 
 /// Reusable renderer: keeps its buffers across frames (once warm, a frame allocates only the
@@ -65,41 +65,8 @@ impl Renderer {
         self.tile_px = Some((width.max(1).div_ceil(8) * 8, height.max(1)));
     }
 
-    /// Renders one frame; every light counts everywhere (no shadows).
-    pub fn render(
-        &mut self,
-        camera: &Camera,
-        lighting: &Lighting,
-        meshes: &[DrawMesh<'_>],
-        settings: &Settings,
-    ) -> Result<&Framebuffer, RasterError> {
-        self.run(camera, lighting, meshes, &[], settings, None, false)?;
-        Ok(&self.frame)
-    }
-
-    /// Renders one frame asking `visibility` which lights each shaded point sees.
-    pub fn render_with_visibility(
-        &mut self,
-        camera: &Camera,
-        lighting: &Lighting,
-        meshes: &[DrawMesh<'_>],
-        settings: &Settings,
-        visibility: &dyn Visibility,
-    ) -> Result<&Framebuffer, RasterError> {
-        self.run(
-            camera,
-            lighting,
-            meshes,
-            &[],
-            settings,
-            Some(visibility),
-            false,
-        )?;
-        Ok(&self.frame)
-    }
-
-    /// Renders one frame with textures: `surfaces[m]` textures mesh `m` (empty, or one entry
-    /// per mesh), and `visibility`, when given, decides which lights each shaded point sees.
+    /// Renders one frame of `input`: its meshes seen by its camera, lit by its lighting (each
+    /// light tested against its visibility, if any) and textured by its surfaces.
     ///
     /// A textured material's `Ka` and `Kd` are multiplied per sample by the texture's linear
     /// RGB at the perspective-correct `uv`, filtered trilinearly from the exact screen-space
@@ -112,17 +79,15 @@ impl Renderer {
     /// back to front over the opaque surfaces after them (see [`Surface`]). Emission is
     /// added after lighting in every mode, and metallic-roughness maps change the Phong
     /// material per sample (see [`Surface`]).
-    pub fn render_textured(
-        &mut self,
-        camera: &Camera,
-        lighting: &Lighting,
-        meshes: &[DrawMesh<'_>],
-        surfaces: &[Option<Surface<'_>>],
-        settings: &Settings,
-        visibility: Option<&dyn Visibility>,
-    ) -> Result<&Framebuffer, RasterError> {
+    pub fn render(&mut self, input: &FrameInput<'_>) -> Result<&Framebuffer, RasterError> {
         self.run(
-            camera, lighting, meshes, surfaces, settings, visibility, false,
+            input.camera,
+            input.lighting,
+            input.meshes,
+            input.surfaces,
+            input.settings,
+            input.visibility,
+            false,
         )?;
         Ok(&self.frame)
     }
@@ -354,7 +319,8 @@ impl Renderer {
         self.stats = FrameStats {
             triangles_in: prims,
             triangles_drawn: drawn,
-            samples_shaded: if count { 0 } else { totals.shaded },
+            samples_shaded: totals.paths.shaded(),
+            paths: totals.paths,
         };
         Ok(())
     }

@@ -1,7 +1,7 @@
 //! A tile of samples and what pass 1 hands to pass 2 through it: the sample ids, the corners
 //! that scan conversion takes, forward Phong's G-buffer and the fixed-point sample rows.
 
-use crate::clip::SUB;
+use crate::clip::{SUB, SUB_SHIFT};
 use glam::Vec4;
 
 /// Sample id of an uncovered sample.
@@ -78,11 +78,11 @@ pub(crate) struct PolyVert {
 /// `ceil((v - SUB/2) / SUB)`.
 #[inline]
 pub(crate) fn first_at(v: i32) -> i32 {
-    ((i64::from(v) - SUB / 2 + SUB - 1) >> 8) as i32
+    ((i64::from(v) - SUB / 2 + SUB - 1) >> SUB_SHIFT) as i32
 }
 
 /// Last sample row (or column) whose centre is at or before `v`: `floor((v - SUB/2) / SUB)`.
 #[inline]
 pub(crate) fn last_at(v: i32) -> i32 {
-    ((i64::from(v) - SUB / 2) >> 8) as i32
+    ((i64::from(v) - SUB / 2) >> SUB_SHIFT) as i32
 }

@@ -1,12 +1,13 @@
 //! The tiles stage: bands of tile rows in parallel, each tile through pass 1, pass 2, the blend
 //! pass and the resolve.
 
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
+use crate::PathCounts;
 use crate::blend::blend_tile;
 use crate::frame::Frame;
 use crate::output::{Pixels, background_tile, resolve_blended, resolve_tile};
@@ -23,11 +24,11 @@ pub(crate) struct TileScratch {
     pub(crate) shade: ShadeScratch,
 }
 
-/// What the tiles stage counted: samples shaded, and the time of pass 1 and of pass 2 and
-/// resolve summed over the threads.
+/// What the tiles stage counted: the samples of each path, and the time of pass 1 and of
+/// pass 2 and resolve summed over the threads.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct TileTotals {
-    pub(crate) shaded: usize,
+    pub(crate) paths: PathCounts,
     pub(crate) raster_busy: Duration,
     pub(crate) shading_busy: Duration,
 }
@@ -91,7 +92,7 @@ pub(crate) fn draw_tiles(
     let width = f.settings.width as usize;
     let raster_ns = AtomicU64::new(0);
     let shade_ns = AtomicU64::new(0);
-    let shaded = AtomicUsize::new(0);
+    let paths = Mutex::new(PathCounts::default());
     let cost = |ty: usize| {
         (0..grid.ntx)
             .map(|tx| {
@@ -116,13 +117,16 @@ pub(crate) fn draw_tiles(
         let totals = draw_band(&mut guard, f, chunks, blends, ty, out);
         // The band's streamed pixels reach memory before the task is seen to end.
         stream::fence();
-        shaded.fetch_add(totals.shaded, Ordering::Relaxed);
+        paths
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .add(&totals.paths);
         raster_ns.fetch_add(totals.raster_busy.as_nanos() as u64, Ordering::Relaxed);
         shade_ns.fetch_add(totals.shading_busy.as_nanos() as u64, Ordering::Relaxed);
     });
     let busy = |ns: &AtomicU64| Duration::from_nanos(ns.load(Ordering::Relaxed));
     TileTotals {
-        shaded: shaded.into_inner(),
+        paths: paths.into_inner().unwrap_or_else(PoisonError::into_inner),
         raster_busy: busy(&raster_ns),
         shading_busy: busy(&shade_ns),
     }
@@ -142,7 +146,7 @@ fn draw_band(
     let ss = f.settings.samples as usize;
     let bg = f.settings.background;
     let mut cache: [ShadeCache; CACHE_WAYS] = Default::default();
-    let mut n = 0;
+    let mut n = PathCounts::default();
     let (mut r_ns, mut s_ns) = (0u64, 0u64);
     for tx in 0..grid.ntx {
         let tile = grid.tile(tx, ty);
@@ -153,19 +157,19 @@ fn draw_band(
             background_tile(&tile, out, width, ss, bg);
             continue;
         }
-        n += raster_tile(&mut s.scan, f, chunks, &tile, tx, ty, false);
+        n.add(&raster_tile(&mut s.scan, f, chunks, &tile, tx, ty, false));
         let t1 = Instant::now();
         let TileScratch { scan, shade } = s;
         if ss == 1 && blends.is_empty() {
             // Pass 2 streams the tile's pixels into the band as it shades them.
             let pixels = Pixels::new(&mut *out, width, &tile);
-            n += shade_tile(scan, shade, f, &tile, &mut cache, Some(pixels));
+            n.add(&shade_tile(scan, shade, f, &tile, &mut cache, Some(pixels)));
         } else if blends.is_empty() {
-            n += shade_tile(scan, shade, f, &tile, &mut cache, None);
+            n.add(&shade_tile(scan, shade, f, &tile, &mut cache, None));
             resolve_tile(&scan.ids, &shade.color, &tile, out, width, ss, bg);
         } else {
-            n += shade_tile(scan, shade, f, &tile, &mut cache, None);
-            n += blend_tile(scan, shade, f, blends, &tile, t, bg);
+            n.add(&shade_tile(scan, shade, f, &tile, &mut cache, None));
+            n.blended += blend_tile(scan, shade, f, blends, &tile, t, bg);
             resolve_blended(&shade.color, &shade.alpha, &tile, out, width, ss);
         }
         let t2 = Instant::now();
@@ -173,7 +177,7 @@ fn draw_band(
         s_ns += (t2 - t1).as_nanos() as u64;
     }
     TileTotals {
-        shaded: n,
+        paths: n,
         raster_busy: Duration::from_nanos(r_ns),
         shading_busy: Duration::from_nanos(s_ns),
     }

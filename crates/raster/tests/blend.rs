@@ -6,7 +6,7 @@ use common::{Geo, flat_camera, uv_sphere, world_at};
 use glam::{Vec2, Vec3};
 use illum_lighting::{Light, Lighting, Material};
 use illum_raster::{
-    DrawMesh, Framebuffer, Renderer, Settings, ShadingMode, Surface, Texture, WrapMode,
+    DrawMesh, FrameInput, Framebuffer, Renderer, Settings, ShadingMode, Surface, Texture, WrapMode,
 };
 
 const W: u32 = 64;
@@ -92,13 +92,10 @@ fn render(
     settings: &Settings,
 ) -> Framebuffer {
     let mut r = Renderer::new();
-    r.render_textured(
-        &flat_camera(),
-        &lighting(),
-        meshes,
-        surfaces,
-        settings,
-        None,
+    r.render(
+        &FrameInput::new(&flat_camera(), &lighting(), meshes, settings)
+            .with_surfaces(surfaces)
+            .with_visibility(None),
     )
     .unwrap()
     .clone()
@@ -243,9 +240,13 @@ fn blended_images_do_not_depend_on_threads_or_tiles() {
                 if let Some((w, h)) = tile {
                     r.set_tile_size(w, h);
                 }
-                r.render_textured(&flat_camera(), &lighting(), &meshes, &surfaces, &s, None)
-                    .unwrap()
-                    .clone()
+                r.render(
+                    &FrameInput::new(&flat_camera(), &lighting(), &meshes, &s)
+                        .with_surfaces(&surfaces)
+                        .with_visibility(None),
+                )
+                .unwrap()
+                .clone()
             })
         };
         let reference = frame(1, None);

@@ -7,8 +7,8 @@ use common::{Geo, uv_sphere};
 use glam::Vec3;
 use illum_lighting::{Light, Lighting, Material, SpecularModel};
 use illum_raster::{
-    CLUSTER_TRIANGLES, Camera, ClusterBounds, DrawMesh, RasterError, Renderer, Settings,
-    ShadingMode,
+    CLUSTER_TRIANGLES, Camera, ClusterBounds, DrawMesh, FrameInput, RasterError, Renderer,
+    Settings, ShadingMode,
 };
 
 /// A height field `y = 0.3 sin(3x) cos(2z)` over `[-1, 1]^2`, facing up: an open surface whose
@@ -66,7 +66,9 @@ fn render_all(
         cull_backfaces: true,
         ..Settings::default()
     };
-    let frame = r.render(camera, &lighting, meshes, &settings).unwrap();
+    let frame = r
+        .render(&FrameInput::new(camera, &lighting, meshes, &settings))
+        .unwrap();
     let bits = frame.pixels().iter().map(|p| p.map(f32::to_bits)).collect();
     (bits, r.stats().triangles_drawn)
 }
@@ -199,12 +201,12 @@ fn clusters_of_the_wrong_length_are_an_error() {
         ..sphere.mesh()
     };
     let e = Renderer::new()
-        .render(
+        .render(&FrameInput::new(
             &Camera::default(),
             &Lighting::default(),
             &[mesh],
             &Settings::default(),
-        )
+        ))
         .unwrap_err();
     assert!(
         matches!(

@@ -6,7 +6,7 @@ mod common;
 use common::Geo;
 use glam::Vec3;
 use illum_lighting::{Light, Lighting, Material};
-use illum_raster::{Camera, MAX_SIZE, RasterError, Renderer, Settings, ShadingMode};
+use illum_raster::{Camera, FrameInput, MAX_SIZE, RasterError, Renderer, Settings, ShadingMode};
 use proptest::prelude::*;
 
 fn lighting() -> Lighting {
@@ -52,12 +52,12 @@ fn zero_area_triangles_are_skipped() {
     let mut r = Renderer::new();
     for shading in MODES {
         let f = r
-            .render(
+            .render(&FrameInput::new(
                 &Camera::default(),
                 &lighting(),
                 &[geo.mesh()],
                 &settings(shading, 2),
-            )
+            ))
             .unwrap();
         assert!(f.pixels().iter().flatten().all(|v| v.is_finite()));
         assert_eq!(r.stats().triangles_in, 3);
@@ -81,12 +81,12 @@ fn zero_normals_fall_back_and_still_shade() {
     let mut r = Renderer::new();
     for shading in MODES {
         let f = r
-            .render(
+            .render(&FrameInput::new(
                 &Camera::default(),
                 &lighting(),
                 &[geo.mesh()],
                 &settings(shading, 1),
-            )
+            ))
             .unwrap();
         let centre = f.pixel(12, 8);
         assert!(
@@ -121,7 +121,12 @@ fn frame_sides_up_to_the_documented_limit() {
         ..Settings::default()
     };
     let f = r
-        .render(&Camera::default(), &lighting(), &[geo.mesh()], &wide)
+        .render(&FrameInput::new(
+            &Camera::default(),
+            &lighting(),
+            &[geo.mesh()],
+            &wide,
+        ))
         .unwrap();
     assert_eq!(f.pixels().len(), MAX_SIZE as usize);
     let too_wide = Settings {
@@ -129,7 +134,12 @@ fn frame_sides_up_to_the_documented_limit() {
         ..wide
     };
     assert!(matches!(
-        r.render(&Camera::default(), &lighting(), &[geo.mesh()], &too_wide),
+        r.render(&FrameInput::new(
+            &Camera::default(),
+            &lighting(),
+            &[geo.mesh()],
+            &too_wide
+        )),
         Err(RasterError::Size { width: 32_769, .. })
     ));
 }
@@ -178,7 +188,7 @@ proptest! {
         geo.normals = normals[..positions.len()].to_vec();
         let settings = settings(MODES[mode], samples);
         let mut r = Renderer::new();
-        let f = r.render(&Camera::default(), &lighting(), &[geo.mesh()], &settings).unwrap();
+        let f = r.render(&FrameInput::new(&Camera::default(), &lighting(), &[geo.mesh()], &settings)).unwrap();
         for p in f.pixels() {
             prop_assert!(p.iter().all(|v| v.is_finite()), "{:?}", p);
             prop_assert!((0.0..=1.0).contains(&p[3]), "{:?}", p);
@@ -248,7 +258,12 @@ fn fuzz_flat_polygons_with_hostile_normals_stay_finite() {
     };
     let mut r = Renderer::new();
     let frame = r
-        .render(&camera, &lighting, &[geo.mesh()], &settings)
+        .render(&FrameInput::new(
+            &camera,
+            &lighting,
+            &[geo.mesh()],
+            &settings,
+        ))
         .unwrap();
     for p in frame.pixels() {
         assert!(p.iter().all(|v| v.is_finite()), "{p:?}");
@@ -300,7 +315,12 @@ fn fuzz_gouraud_near_clipped_huge_triangle_stays_finite() {
     };
     let mut r = Renderer::new();
     let frame = r
-        .render(&Camera::default(), &lighting, &[geo.mesh()], &settings)
+        .render(&FrameInput::new(
+            &Camera::default(),
+            &lighting,
+            &[geo.mesh()],
+            &settings,
+        ))
         .unwrap();
     for p in frame.pixels() {
         assert!(p.iter().all(|v| v.is_finite()), "{p:?}");

@@ -7,7 +7,7 @@ use common::{
 };
 use glam::Vec3;
 use illum_lighting::{Light, Lighting, Material};
-use illum_raster::{Camera, Interpolation, Renderer, Settings, ShadingMode};
+use illum_raster::{Camera, FrameInput, Interpolation, Renderer, Settings, ShadingMode};
 use proptest::prelude::*;
 
 const W: u32 = 96;
@@ -193,7 +193,12 @@ fn square_coverage_equals_area() {
                 .collect();
             let geo = screen_mesh(&corners, vec![[0, 1, 2], [0, 2, 3]]);
             let f = r
-                .render(&flat_camera(), &lighting, &[geo.mesh()], &settings(s))
+                .render(&FrameInput::new(
+                    &flat_camera(),
+                    &lighting,
+                    &[geo.mesh()],
+                    &settings(s),
+                ))
                 .unwrap();
             let covered: f64 = f.pixels().iter().map(|p| f64::from(p[3])).sum();
             let area = (2.0 * half) * (2.0 * half);
@@ -239,7 +244,9 @@ fn screen_mode_is_linear_in_window_space() {
             interpolation: Interpolation::Screen,
             ..settings(1)
         };
-        let frame = r.render(&camera, &lighting, &[geo.mesh()], &s).unwrap();
+        let frame = r
+            .render(&FrameInput::new(&camera, &lighting, &[geo.mesh()], &s))
+            .unwrap();
         let mut seen = 0;
         for y in 0..H {
             for x in 0..W {
@@ -292,7 +299,7 @@ fn perspective_mode_matches_ray_plane_intersection() {
             ..settings(1)
         };
         let frame = r
-            .render(&camera, &lighting, &[geo.mesh()], &s)
+            .render(&FrameInput::new(&camera, &lighting, &[geo.mesh()], &s))
             .unwrap()
             .clone();
         let mut seen = 0;
@@ -364,7 +371,9 @@ fn near_crossing_triangle_shows_only_its_visible_part() {
             shading,
             ..settings(1)
         };
-        let frame = r.render(&camera, &lighting, &[geo.mesh()], &s).unwrap();
+        let frame = r
+            .render(&FrameInput::new(&camera, &lighting, &[geo.mesh()], &s))
+            .unwrap();
         let mut n = 0;
         for y in 0..H {
             for x in 0..W {
@@ -412,7 +421,12 @@ fn behind_the_eye_and_nan_render_nothing() {
     let mut r = Renderer::new();
     for s in [1, 2] {
         let f = r
-            .render(&camera, &lighting, &[behind.mesh()], &settings(s))
+            .render(&FrameInput::new(
+                &camera,
+                &lighting,
+                &[behind.mesh()],
+                &settings(s),
+            ))
             .unwrap();
         assert!(f.pixels().iter().all(|p| *p == [0.0; 4]));
         assert_eq!(r.stats().triangles_drawn, 0);
@@ -435,7 +449,9 @@ fn behind_the_eye_and_nan_render_nothing() {
             shading,
             ..settings(1)
         };
-        let f = r.render(&camera, &lighting, &[nan.mesh()], &s).unwrap();
+        let f = r
+            .render(&FrameInput::new(&camera, &lighting, &[nan.mesh()], &s))
+            .unwrap();
         assert!(
             f.pixels().iter().flatten().all(|v| v.is_finite()),
             "{shading:?}"
@@ -465,7 +481,9 @@ fn back_faces_are_culled() {
             cull_backfaces: true,
             ..settings(1)
         };
-        let f = r.render(&camera, &lighting, &[geo.mesh()], &s).unwrap();
+        let f = r
+            .render(&FrameInput::new(&camera, &lighting, &[geo.mesh()], &s))
+            .unwrap();
         let covered = f.pixels().iter().filter(|p| p[3] > 0.0).count();
         assert_eq!(r.stats().triangles_drawn, drawn);
         assert_eq!(covered > 0, drawn == 1);
@@ -528,12 +546,12 @@ fn output_is_independent_of_threads_and_tiles() {
                 if let Some((w, h)) = tile {
                     r.set_tile_size(w, h);
                 }
-                r.render(
+                r.render(&FrameInput::new(
                     &camera,
                     &lighting,
                     &[sphere.mesh(), ground.mesh(), wall.mesh()],
                     &s,
-                )
+                ))
                 .unwrap()
                 .clone()
             })

@@ -5,8 +5,8 @@ mod common;
 use glam::{Vec2, Vec3};
 use illum_lighting::{Incidence, Light, Lighting, Material};
 use illum_raster::{
-    Camera, DrawMesh, Framebuffer, MetalRough, Primitives, RasterError, Renderer, Settings,
-    ShadingMode, Surface, Texture, Visibility, WrapMode, metallic_roughness,
+    Camera, DrawMesh, FrameInput, Framebuffer, MetalRough, Primitives, RasterError, Renderer,
+    Settings, ShadingMode, Surface, Texture, Visibility, WrapMode, metallic_roughness,
 };
 
 const N: u32 = 64;
@@ -83,13 +83,10 @@ fn render(
         ..Settings::default()
     };
     let mut r = Renderer::new();
-    r.render_textured(
-        &camera(),
-        lighting,
-        &[quad.mesh()],
-        &[Some(surface)],
-        &settings,
-        None,
+    r.render(
+        &FrameInput::new(&camera(), lighting, &[quad.mesh()], &settings)
+            .with_surfaces(&[Some(surface)])
+            .with_visibility(None),
     )
     .cloned()
 }
@@ -366,21 +363,24 @@ fn mapped_groups_and_single_samples_agree_to_the_bit() {
         };
         let mut r = Renderer::new();
         let mut pixels = |hook: Option<&dyn Visibility>| {
-            r.render_textured(
-                &camera,
-                &lighting,
-                &[g.mesh()],
-                &[Some(surface)],
-                &settings,
-                hook,
-            )
-            .unwrap()
-            .pixels()
-            .to_vec()
+            let pixels = r
+                .render(
+                    &FrameInput::new(&camera, &lighting, &[g.mesh()], &settings)
+                        .with_surfaces(&[Some(surface)])
+                        .with_visibility(hook),
+                )
+                .unwrap()
+                .pixels()
+                .to_vec();
+            (pixels, r.stats().paths)
         };
-        let (grouped, single) = (pixels(None), pixels(Some(&AllVisible)));
+        let ((grouped, by_group), (single, by_sample)) = (pixels(None), pixels(Some(&AllVisible)));
         let lit = grouped.iter().filter(|p| p[3] > 0.0).count();
         assert!(lit > 1000, "the sphere covers {lit} pixels");
+        // Both paths ran: mapped groups without the hook, every sample alone with it.
+        assert!(by_group.mapped_groups > 100, "{by_group:?}");
+        assert_eq!(by_sample.mapped_groups, 0, "{by_sample:?}");
+        assert_eq!(by_sample.single, by_group.shaded(), "{by_sample:?}");
         for (i, (a, b)) in grouped.iter().zip(&single).enumerate() {
             assert_eq!(
                 a.map(f32::to_bits),

@@ -6,8 +6,8 @@ use common::{Geo, ambient_only, flat_camera, inside_polygon, uv_sphere, world_at
 use glam::Vec3;
 use illum_lighting::{Incidence, Light, Lighting, Material, SpecularModel};
 use illum_raster::{
-    Camera, DrawMesh, Interpolation, Primitives, RasterError, Renderer, Settings, ShadingMode,
-    Visibility,
+    Camera, DrawMesh, FrameInput, Interpolation, Primitives, RasterError, Renderer, Settings,
+    ShadingMode, Visibility,
 };
 
 const W: u32 = 96;
@@ -49,12 +49,12 @@ fn check_two_flat_faces(geo: &Geo, lighting: &Lighting, camera: &Camera) -> Rend
     assert!((want[0] - want[1]).length() > 0.01);
     let mut r = Renderer::new();
     let frame = r
-        .render(
+        .render(&FrameInput::new(
             camera,
             lighting,
             &[geo.mesh()],
             &settings(ShadingMode::Flat),
-        )
+        ))
         .unwrap();
     let mut seen = [0; 2];
     for p in frame.pixels().iter().filter(|p| p[3] == 1.0) {
@@ -95,7 +95,9 @@ fn sphere_centre_by_hand() {
             shading,
             ..Settings::default()
         };
-        let f = r.render(&camera, &lighting, &[sphere.mesh()], &s).unwrap();
+        let f = r
+            .render(&FrameInput::new(&camera, &lighting, &[sphere.mesh()], &s))
+            .unwrap();
         let got = rgb(f.pixel(32, 32));
         assert!(
             (got - want).abs().max_element() < 2e-3,
@@ -196,7 +198,9 @@ fn phong_keeps_a_highlight_that_gouraud_misses() {
             shading,
             ..Settings::default()
         };
-        let f = r.render(&camera, &lighting, &[sphere.mesh()], &s).unwrap();
+        let f = r
+            .render(&FrameInput::new(&camera, &lighting, &[sphere.mesh()], &s))
+            .unwrap();
         f.pixels().iter().map(|p| p[0]).fold(0.0f32, f32::max)
     };
     let (gouraud, phong) = (
@@ -237,21 +241,21 @@ fn gouraud_equals_phong_on_a_diffuse_plane() {
     let camera = flat_camera();
     let mut r = Renderer::new();
     let g = r
-        .render(
+        .render(&FrameInput::new(
             &camera,
             &lighting,
             &[geo.mesh()],
             &settings(ShadingMode::Gouraud),
-        )
+        ))
         .unwrap()
         .clone();
     let p = r
-        .render(
+        .render(&FrameInput::new(
             &camera,
             &lighting,
             &[geo.mesh()],
             &settings(ShadingMode::Phong),
-        )
+        ))
         .unwrap();
     let want = lighting.shade(&geo.materials[0], corners[0], n, camera.eye);
     let mut seen = 0;
@@ -286,7 +290,12 @@ fn polygon_quad_is_interpolated_along_edges_then_spans() {
                 ..settings(shading)
             };
             let f = r
-                .render(&flat_camera(), &lighting, &[quad.mesh()], &s)
+                .render(&FrameInput::new(
+                    &flat_camera(),
+                    &lighting,
+                    &[quad.mesh()],
+                    &s,
+                ))
                 .unwrap()
                 .clone();
             for y in 0..H {
@@ -308,7 +317,12 @@ fn polygon_quad_is_interpolated_along_edges_then_spans() {
             }
             // Split along the diagonal AC (both colour 1), the centre is 1, not 0.5.
             let t = r
-                .render(&flat_camera(), &lighting, &[split.mesh()], &s)
+                .render(&FrameInput::new(
+                    &flat_camera(),
+                    &lighting,
+                    &[split.mesh()],
+                    &s,
+                ))
                 .unwrap();
             assert!(
                 (t.pixel(48, 32)[0] - 1.0).abs() < 0.05,
@@ -423,7 +437,12 @@ fn supersampling_averages_with_the_background() {
         ..settings(ShadingMode::Gouraud)
     };
     let f = r
-        .render(&flat_camera(), &lighting, &[geo.mesh()], &s)
+        .render(&FrameInput::new(
+            &flat_camera(),
+            &lighting,
+            &[geo.mesh()],
+            &s,
+        ))
         .unwrap();
     assert_eq!(f.pixel(40, 20), [0.5, 0.75, 0.5, 0.5]);
     assert_eq!(f.pixel(39, 20), [1.0, 1.0, 1.0, 1.0]);
@@ -452,12 +471,14 @@ fn visibility_removes_lights() {
     };
     let mut r = Renderer::new();
     let f = r
-        .render_with_visibility(
-            &flat_camera(),
-            &lighting,
-            &[geo.mesh()],
-            &settings(ShadingMode::Phong),
-            &NoLightLeft,
+        .render(
+            &FrameInput::new(
+                &flat_camera(),
+                &lighting,
+                &[geo.mesh()],
+                &settings(ShadingMode::Phong),
+            )
+            .with_visibility(Some(&NoLightLeft)),
         )
         .unwrap();
     assert!((f.pixel(10, 30)[0] - 0.2).abs() < 1e-6);
@@ -488,7 +509,12 @@ fn errors_name_the_problem() {
         ..geo.mesh()
     };
     let e = r
-        .render(&camera, &lighting, &[geo.mesh(), mesh], &s)
+        .render(&FrameInput::new(
+            &camera,
+            &lighting,
+            &[geo.mesh(), mesh],
+            &s,
+        ))
         .unwrap_err();
     assert!(
         matches!(
@@ -512,7 +538,9 @@ fn errors_name_the_problem() {
         },
         ..geo.mesh()
     };
-    let e = r.render(&camera, &lighting, &[mesh], &s).unwrap_err();
+    let e = r
+        .render(&FrameInput::new(&camera, &lighting, &[mesh], &s))
+        .unwrap_err();
     assert!(
         matches!(
             e,
@@ -531,7 +559,9 @@ fn errors_name_the_problem() {
         normals: &geo.normals[..2],
         ..geo.mesh()
     };
-    let e = r.render(&camera, &lighting, &[mesh], &s).unwrap_err();
+    let e = r
+        .render(&FrameInput::new(&camera, &lighting, &[mesh], &s))
+        .unwrap_err();
     assert!(
         matches!(
             e,
@@ -549,7 +579,9 @@ fn errors_name_the_problem() {
         face_materials: &[3],
         ..geo.mesh()
     };
-    let e = r.render(&camera, &lighting, &[mesh], &s).unwrap_err();
+    let e = r
+        .render(&FrameInput::new(&camera, &lighting, &[mesh], &s))
+        .unwrap_err();
     assert!(
         matches!(
             e,
@@ -574,7 +606,9 @@ fn errors_name_the_problem() {
         face_materials: &[0, 0],
         ..geo.mesh()
     };
-    let e = r.render(&camera, &lighting, &[mesh], &s).unwrap_err();
+    let e = r
+        .render(&FrameInput::new(&camera, &lighting, &[mesh], &s))
+        .unwrap_err();
     assert!(
         matches!(
             e,
@@ -594,7 +628,7 @@ fn errors_name_the_problem() {
         Settings { height: 40000, ..s },
     ] {
         assert!(matches!(
-            r.render(&camera, &lighting, &[], &st),
+            r.render(&FrameInput::new(&camera, &lighting, &[], &st)),
             Err(RasterError::Size { .. })
         ));
     }
@@ -627,7 +661,7 @@ fn errors_name_the_problem() {
     for c in cams {
         assert!(
             matches!(
-                r.render(&c, &lighting, &[], &s),
+                r.render(&FrameInput::new(&c, &lighting, &[], &s)),
                 Err(RasterError::Camera(_))
             ),
             "{c:?}"
@@ -640,11 +674,14 @@ fn errors_name_the_problem() {
         ..geo.mesh()
     };
     assert!(matches!(
-        r.render(&camera, &lighting, &[mesh], &s),
+        r.render(&FrameInput::new(&camera, &lighting, &[mesh], &s)),
         Err(RasterError::Material { material: 0, .. })
     ));
     // The renderer still works after errors.
-    assert!(r.render(&camera, &lighting, &[geo.mesh()], &s).is_ok());
+    assert!(
+        r.render(&FrameInput::new(&camera, &lighting, &[geo.mesh()], &s))
+            .is_ok()
+    );
 }
 
 /// Gouraud with several materials lights each corner with its own face's material.
@@ -669,12 +706,12 @@ fn gouraud_with_several_materials() {
     };
     let mut r = Renderer::new();
     let f = r
-        .render(
+        .render(&FrameInput::new(
             &flat_camera(),
             &lighting,
             &[geo.mesh()],
             &settings(ShadingMode::Gouraud),
-        )
+        ))
         .unwrap();
     assert!((f.pixel(40, 20)[0] - 0.2).abs() < 1e-6);
     assert!((f.pixel(80, 20)[0] - 0.8).abs() < 1e-6);
@@ -716,10 +753,14 @@ fn textured_pixels(
     surfaces: &[Option<illum_raster::Surface<'_>>],
     s: &Settings,
 ) -> Vec<[f32; 4]> {
-    r.render_textured(camera, lighting, meshes, surfaces, s, None)
-        .unwrap()
-        .pixels()
-        .to_vec()
+    r.render(
+        &FrameInput::new(camera, lighting, meshes, s)
+            .with_surfaces(surfaces)
+            .with_visibility(None),
+    )
+    .unwrap()
+    .pixels()
+    .to_vec()
 }
 
 /// [`textured_pixels`] of one mesh, all of it deferred.
@@ -796,6 +837,8 @@ fn grouped_batched_and_sample_by_sample_shading_agree_to_the_bit() {
         target: Vec3::ZERO,
         ..Camera::default()
     };
+    // Groups of one triangle and mixed groups, batched and with the surface.
+    let mut sums = [0; 4];
     for specular in [SpecularModel::Blinn, SpecularModel::Phong] {
         let lighting = Lighting {
             ambient: Vec3::splat(0.2),
@@ -831,19 +874,43 @@ fn grouped_batched_and_sample_by_sample_shading_agree_to_the_bit() {
             };
             let mut r = Renderer::new();
             let batched = r
-                .render(&camera, &lighting, &[mesh.mesh()], &s)
+                .render(&FrameInput::new(&camera, &lighting, &[mesh.mesh()], &s))
                 .unwrap()
                 .pixels()
                 .to_vec();
             let shaded = r.stats().samples_shaded;
+            let by_group = r.stats().paths;
             let single = r
-                .render_with_visibility(&camera, &lighting, &[mesh.mesh()], &s, &AllVisible)
+                .render(
+                    &FrameInput::new(&camera, &lighting, &[mesh.mesh()], &s)
+                        .with_visibility(Some(&AllVisible)),
+                )
                 .unwrap()
                 .pixels()
                 .to_vec();
             assert_eq!(r.stats().samples_shaded, shaded);
+            let by_sample = r.stats().paths;
             let deferred = deferred_pixels(&mut r, &camera, &lighting, mesh, surface, &s);
             assert_eq!(r.stats().samples_shaded, shaded);
+            let all_deferred = r.stats().paths;
+            // Which paths ran: with the hook every sample alone; without it, small triangles
+            // forward (their points from the G-buffer) and groups of one triangle or several;
+            // with the surface nothing forward.
+            assert_eq!(by_sample.single, shaded, "{by_sample:?}");
+            assert!(
+                by_group.forward_phong > 0 && by_group.gbuffer_groups > 0,
+                "{by_group:?}"
+            );
+            assert_eq!(all_deferred.forward_phong + all_deferred.gbuffer_groups, 0);
+            assert!(all_deferred.deferred > 0, "{all_deferred:?}");
+            for (sum, n) in sums.iter_mut().zip([
+                by_group.triangle_groups,
+                by_group.mixed_groups,
+                all_deferred.triangle_groups,
+                all_deferred.mixed_groups,
+            ]) {
+                *sum += n;
+            }
             assert!(
                 shaded > (w * h) as usize / 3,
                 "the sphere fills the frame: {shaded}"
@@ -853,6 +920,9 @@ fn grouped_batched_and_sample_by_sample_shading_agree_to_the_bit() {
             assert_same_bits(&batched, &deferred, &format!("{what}, deferred"));
         }
     }
+    // Over the frames, groups on one triangle (four samples at a time) and over several (lane
+    // by lane), both from pass 1's points and from pass 2's.
+    assert!(sums.iter().all(|&n| n > 0), "{sums:?}");
 }
 
 /// Two meshes, one forward (plain) and one deferred (with a texture-less surface), overlapping
@@ -917,9 +987,22 @@ fn forward_and_deferred_meshes_mix_to_the_bit() {
         let b_deferred = Some(surface(&none1, &cut1));
         let mixed = textured_pixels(&mut r, &camera, &lighting, &meshes, &[b_deferred, None], &s);
         let shaded = r.stats().samples_shaded;
+        let mixed_paths = r.stats().paths;
         let both_deferred = [b_deferred, Some(surface(&none2, &cut2))];
         let deferred = textured_pixels(&mut r, &camera, &lighting, &meshes, &both_deferred, &s);
         assert_eq!(r.stats().samples_shaded, shaded);
+        // Both ran: the plain mesh's points forward, the other's deferred; then all deferred.
+        assert!(
+            mixed_paths.forward_phong > 0 && mixed_paths.deferred > 0,
+            "{mixed_paths:?}"
+        );
+        assert!(mixed_paths.gbuffer_groups > 0, "{mixed_paths:?}");
+        let deferred_paths = r.stats().paths;
+        assert_eq!(
+            deferred_paths.forward_phong + deferred_paths.gbuffer_groups,
+            0
+        );
+        assert!(deferred_paths.deferred > 0, "{deferred_paths:?}");
         assert!(
             shaded > (w * h * samples * samples) as usize / 3,
             "{shaded}"
@@ -980,14 +1063,22 @@ fn forward_and_deferred_gouraud_agree_to_the_bit() {
         };
         let mut r = Renderer::new();
         let forward = r
-            .render(&camera, &lighting, &[geo.mesh()], &s)
+            .render(&FrameInput::new(&camera, &lighting, &[geo.mesh()], &s))
             .unwrap()
             .pixels()
             .to_vec();
         let shaded = r.stats().samples_shaded;
+        let forward_paths = r.stats().paths;
         let deferred = deferred_pixels(&mut r, &camera, &lighting, &geo, surface, &s);
         // The sphere is convex and culled: no overdraw, so forward shades each sample once too.
         assert_eq!(r.stats().samples_shaded, shaded);
+        // Both ran: colours from pass 1, then interpolated in pass 2.
+        let deferred_paths = r.stats().paths;
+        assert_eq!(forward_paths.forward_gouraud, shaded, "{forward_paths:?}");
+        assert!(forward_paths.forward_groups > 0, "{forward_paths:?}");
+        assert_eq!(forward_paths.deferred, 0, "{forward_paths:?}");
+        assert_eq!(deferred_paths.forward_gouraud, 0, "{deferred_paths:?}");
+        assert!(deferred_paths.triangle_groups > 0, "{deferred_paths:?}");
         assert!(shaded > (w * h * samples * samples) as usize / 3);
         assert_same_bits(&forward, &deferred, &format!("{w}x{h}x{samples}"));
     }

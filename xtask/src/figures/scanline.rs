@@ -4,7 +4,9 @@
 use glam::{Vec2, Vec3};
 use illum_image::Image;
 use illum_lighting::{Lighting, Material};
-use illum_raster::{Camera, DrawMesh, Interpolation, Primitives, Settings, ShadingMode};
+use illum_raster::{
+    Camera, DrawMesh, FrameInput, Interpolation, Primitives, Settings, ShadingMode,
+};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
@@ -92,7 +94,7 @@ impl Attribute {
         };
         let frame = ctx
             .renderer()
-            .render(camera, &lighting, &[mesh], &settings)
+            .render(&FrameInput::new(camera, &lighting, &[mesh], &settings))
             .map_err(|e| e.to_string())?;
         Image::from_pixels(size, size, frame.pixels().to_vec()).map_err(|e| e.to_string())
     }

@@ -1,6 +1,6 @@
 //! Edges as exact integer steppers: the first sample column of an edge on each row.
 
-use crate::clip::SUB;
+use crate::clip::{SUB, SUB_MASK, SUB_SHIFT};
 
 /// Restart the incremental stepping from the plane equation every this many samples
 /// (aligned to absolute columns), so the values are the same whatever the tile size.
@@ -31,8 +31,8 @@ impl Edge {
     pub(crate) fn new(tx: i32, ty: i32, bx: i32, by: i32) -> Self {
         let dy = i64::from(by) - i64::from(ty);
         let dx = i64::from(bx) - i64::from(tx);
-        let base = i64::from(tx >> 8);
-        let r = i64::from(tx & 255);
+        let base = i64::from(tx >> SUB_SHIFT);
+        let r = i64::from(tx & SUB_MASK);
         // n at Y = SUB/2 (row 0); n(j) = n0 + SUB j dx.
         Self {
             base,

@@ -4,7 +4,7 @@
 use super::edge::{BLOCK, Edge};
 use super::edge_fns::{EdgeFns, QUAD, SMALL, coverage_mask, depth_test};
 use super::scratch::ScanScratch;
-use crate::clip::{INV_SUB, SUB, SUB_SHIFT};
+use crate::clip::{INV_SUB, SUB, SUB_AREA, SUB_SHIFT};
 use crate::tile::{SetupVert, Tile, first_at, last_at};
 use glam::Vec4;
 
@@ -155,14 +155,14 @@ impl Placed {
         let e1y = (b.y - a.y) as f32 * INV_SUB;
         let e2x = (c.x - a.x) as f32 * INV_SUB;
         let e2y = (c.y - a.y) as f32 * INV_SUB;
-        let inv_area = (65536.0 / orient as f64) as f32;
+        let inv_area = (SUB_AREA / orient as f64) as f32;
         let d1 = b.a - a.a;
         let d2 = c.a - a.a;
         let dadx = (d1 * e2y - d2 * e1y) * inv_area;
         let dady = (d2 * e1x - d1 * e2x) * inv_area;
         // Reference column: depends on the triangle only, so the values do not depend on the
         // tile.
-        let kref = a.x >> 8;
+        let kref = a.x >> SUB_SHIFT;
         Plane {
             origin: a.a + dadx * ((kref as f32 + 0.5) - a.x as f32 * INV_SUB),
             dadx,

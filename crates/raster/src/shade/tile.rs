@@ -1,6 +1,6 @@
 //! Pass 2 of one tile: the walk in groups of four samples, each group handed to its path.
 
-use super::batch::{gather_lanes, open_group, put_group, textured_tints};
+use super::batch::{Gathered, gather_lanes, open_group, put_group, textured_tints};
 use super::cache::{CACHE_WAYS, ShadeCache, way};
 use super::mapped::{MappedBatch, shade_mapped, shade_mapped_batch};
 use super::scratch::ShadeScratch;
@@ -8,16 +8,17 @@ use crate::frame::{Frame, stored, stored4, tinted};
 use crate::interp::{GROUP, lerp3x4, transpose4, weights4};
 use crate::output::{Pixels, Place, Sink};
 use crate::scan::ScanScratch;
+use crate::texture::UvAt;
 use crate::tile::{EMPTY, FORWARD, GBUFFER, GBuffer, Tile};
-use crate::{ShadingMode, map3};
+use crate::{PathCounts, ShadingMode, map3};
 use glam::{Vec3, Vec4};
-use illum_lighting::LANES;
+use illum_lighting::{LANES, Lanes};
 
 /// Pass 2 of one tile: the colour of each visible sample into `s.color`, each shaded once;
 /// with `pixels` (one sample per pixel, nothing blended) instead straight into the tile's
 /// pixels of the framebuffer, streamed, alpha 1, and the background (alpha 0) at the empty
 /// samples.
-/// Returns the number of samples shaded.
+/// Returns the samples each path handled.
 ///
 /// The tile is walked in groups of four neighbouring samples of a row. A group whose samples
 /// all show one untextured triangle (most of them, but at edges) is interpolated with one SIMD
@@ -34,11 +35,210 @@ pub(crate) fn shade_tile(
     tile: &Tile,
     caches: &mut [ShadeCache; CACHE_WAYS],
     pixels: Option<Pixels<'_>>,
-) -> usize {
+) -> PathCounts {
     if f.settings.shading == ShadingMode::Gouraud {
         shade_tile_as::<true>(scan, s, f, tile, caches, pixels)
     } else {
         shade_tile_as::<false>(scan, s, f, tile, caches, pixels)
+    }
+}
+
+/// What a group of four neighbouring samples of a row holds, which decides the path that
+/// shades it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Group {
+    /// No sample covered: the background.
+    Empty,
+    /// Forward Phong points of material slot `0` in the G-buffer (and empty samples), with
+    /// batches: gathered from the G-buffer.
+    GBuffer(usize),
+    /// Colours that pass 1 shaded (forward Gouraud): stored as they are.
+    Forward,
+    /// Every sample on deferred triangle `0`: interpolated with one SIMD operation per
+    /// quantity, unless the triangle is textured.
+    Triangle(u32),
+    /// Anything else: several triangles, or ids of several kinds.
+    Mixed,
+}
+
+/// The path of group `gid`; `batched`: Phong without a visibility hook.
+#[allow(clippy::inline_always)]
+#[inline(always)]
+fn classify(gid: &[u32; GROUP], uniform: bool, batched: bool) -> Group {
+    let id = gid[0];
+    if uniform && id == EMPTY {
+        Group::Empty
+    } else if batched
+        && id >= GBUFFER
+        && let Some(slot) = gbuffer_slot(gid)
+    {
+        Group::GBuffer(slot)
+    } else if uniform && id == FORWARD {
+        Group::Forward
+    } else if uniform && id < GBUFFER {
+        Group::Triangle(id)
+    } else {
+        Group::Mixed
+    }
+}
+
+/// The state of one tile's walk in pass 2: what every path reads, and what they fill (the
+/// sink, the batches, the counts).
+struct Walk<'w, 'f, 'm> {
+    f: &'w Frame<'f, 'm>,
+    caches: &'w mut [ShadeCache; CACHE_WAYS],
+    gbuf: &'w GBuffer,
+    ids: &'w [u32],
+    zpq: &'w [Vec4],
+    color: Sink<'w, 'w>,
+    place: &'w Place,
+    gathered: &'w mut Vec<Gathered>,
+    gathered_uvd: &'w mut Vec<[UvAt; LANES]>,
+    /// Batches of `gathered` in use.
+    nb: usize,
+    mapped: MappedBatch<'m>,
+    mode: ShadingMode,
+    batched: bool,
+    counts: PathCounts,
+}
+
+// The paths are called from one place each, in the loop over a tile's groups: inlined there
+// (as one function they were).
+#[allow(clippy::inline_always)]
+impl Walk<'_, '_, '_> {
+    /// Samples `range` one by one.
+    #[inline(always)]
+    fn single(&mut self, range: std::ops::Range<usize>) {
+        self.counts.single += shade_samples(
+            self.f,
+            self.caches,
+            self.gbuf,
+            self.color.reborrow(),
+            self.place,
+            self.ids,
+            self.zpq,
+            range,
+        );
+    }
+
+    /// Forward Phong: the points are in the G-buffer, one vector a sample, gathered into a
+    /// batch of material `slot`.
+    #[inline(always)]
+    fn gbuffer(&mut self, gid: &[u32; GROUP], slot: usize, start: usize) {
+        let (f, gbuf) = (self.f, self.gbuf);
+        let slot = &f.slots[slot];
+        let lane = open_group(self.gathered, &mut self.nb, slot.key, &slot.material, start);
+        let load = |v: &[Vec4]| {
+            let m = transpose4(v[start..start + GROUP].try_into().unwrap());
+            [m.x_axis, m.y_axis, m.z_axis]
+        };
+        let t = if slot.tinted {
+            load(&gbuf.t)
+        } else {
+            [Vec4::ONE; 3]
+        };
+        put_group(
+            &mut self.gathered[self.nb - 1].points,
+            lane,
+            &load(&gbuf.p),
+            &load(&gbuf.n),
+            &t,
+        );
+        self.counts.gbuffer_groups += gid.iter().filter(|&&i| i != EMPTY).count();
+    }
+
+    /// Shaded forward in pass 1 (untextured Gouraud): the colours are in `zpq.yzw`.
+    #[inline(always)]
+    fn forward(&mut self, gid: &[u32; GROUP], za: &[Vec4; GROUP], start: usize) {
+        let t = transpose4(*za);
+        let c = stored4([t.y_axis, t.z_axis, t.w_axis]);
+        self.color.put4(self.place, start, &c, gid);
+        self.counts.forward_groups += GROUP;
+    }
+
+    /// Four samples of untextured triangle `id`, interpolated with one SIMD operation per
+    /// quantity: Phong into a batch, Gouraud stored. Returns whether the group was handled
+    /// (not for a textured triangle, flat, or Phong with a visibility hook).
+    #[inline(always)]
+    fn triangle(&mut self, gid: &[u32; GROUP], id: u32, za: &[Vec4; GROUP], start: usize) -> bool {
+        let f = self.f;
+        let cache = &mut self.caches[way(id)];
+        cache.ensure(f, id);
+        if cache.textured {
+            return false;
+        }
+        let (b1, b2) = weights4(za);
+        match self.mode {
+            ShadingMode::Phong if self.batched => {
+                let p = lerp3x4(&cache.p4, b1, b2);
+                let nrm = lerp3x4(&cache.n4, b1, b2);
+                let tint = if cache.tinted {
+                    lerp3x4(&cache.c4, b1, b2)
+                } else {
+                    [Vec4::ONE; 3]
+                };
+                let lane = open_group(
+                    self.gathered,
+                    &mut self.nb,
+                    cache.material_key,
+                    &cache.material,
+                    start,
+                );
+                put_group(
+                    &mut self.gathered[self.nb - 1].points,
+                    lane,
+                    &p,
+                    &nrm,
+                    &tint,
+                );
+            }
+            ShadingMode::Gouraud => {
+                let c = stored4(lerp3x4(&cache.c4, b1, b2));
+                self.color.put4(self.place, start, &c, gid);
+            }
+            _ => return false,
+        }
+        self.counts.triangle_groups += GROUP;
+        true
+    }
+
+    /// Any other group: lane by lane into a batch, else as mapped materials, else sample by
+    /// sample.
+    #[inline(always)]
+    fn mixed(&mut self, gid: &[u32; GROUP], za: &[Vec4; GROUP], start: usize) {
+        let f = self.f;
+        if self.batched
+            && gather_lanes(
+                f,
+                self.caches,
+                self.gathered,
+                self.gathered_uvd,
+                &mut self.nb,
+                gid,
+                za,
+                start,
+            )
+        {
+            self.counts.mixed_groups += gid.iter().filter(|&&i| i < FORWARD).count();
+            return;
+        }
+        if self.batched
+            && shade_mapped(
+                f,
+                self.caches,
+                &mut self.mapped,
+                self.color.reborrow(),
+                self.place,
+                self.ids,
+                gid,
+                za,
+                start,
+            )
+        {
+            self.counts.mapped_groups += gid.iter().filter(|&&i| i != EMPTY).count();
+            return;
+        }
+        self.single(start..start + GROUP);
     }
 }
 
@@ -53,7 +253,7 @@ fn shade_tile_as<const GOURAUD: bool>(
     tile: &Tile,
     caches: &mut [ShadeCache; CACHE_WAYS],
     pixels: Option<Pixels<'_>>,
-) -> usize {
+) -> PathCounts {
     let n = tile.len();
     let tw = tile.width();
     let ScanScratch { zpq, ids, gbuf, .. } = scan;
@@ -79,17 +279,27 @@ fn shade_tile_as<const GOURAUD: bool>(
         background: [bg.x, bg.y, bg.z, 0.0],
         ..place
     };
-    let mut color = Sink { color, pixels };
-    let color = &mut color;
     let mode = if GOURAUD {
         ShadingMode::Gouraud
     } else {
         f.settings.shading
     };
-    let batched = !GOURAUD && f.batch && mode == ShadingMode::Phong;
-    let mut shaded = 0;
-    let mut nb = 0;
-    let mut mapped = MappedBatch::default();
+    let mut w = Walk {
+        f,
+        caches,
+        gbuf,
+        ids,
+        zpq,
+        color: Sink { color, pixels },
+        place,
+        gathered,
+        gathered_uvd,
+        nb: 0,
+        mapped: MappedBatch::default(),
+        mode,
+        batched: !GOURAUD && f.batch && mode == ShadingMode::Phong,
+        counts: PathCounts::default(),
+    };
     for row_start in (0..n).step_by(tw) {
         let row_end = row_start + tw;
         let mut g0 = row_start;
@@ -98,134 +308,67 @@ fn shade_tile_as<const GOURAUD: bool>(
             g0 += GROUP;
             if g0 > row_end {
                 // A row whose width is not a multiple of four: its last samples one by one.
-                shaded += shade_samples(
-                    f,
-                    caches,
-                    gbuf,
-                    color.reborrow(),
-                    place,
-                    ids,
-                    zpq,
-                    start..row_end,
-                );
+                w.single(start..row_end);
                 continue;
             }
             let gid: &[u32; GROUP] = ids[start..g0].try_into().unwrap();
-            let id = gid[0];
-            let uniform = *gid == [id; GROUP];
-            if uniform && id == EMPTY {
-                color.background4(place, start, gid);
-                continue;
-            }
+            let uniform = *gid == [gid[0]; GROUP];
+            let group = classify(gid, uniform, w.batched);
             if !uniform {
                 // The empty samples of an edge group, now: the paths below store the others.
-                color.background4(place, start, gid);
-            }
-            // Forward Phong: the points are in the G-buffer, one vector a sample.
-            if batched
-                && id >= GBUFFER
-                && let Some(slot) = gbuffer_slot(gid)
-            {
-                let slot = &f.slots[slot];
-                let lane = open_group(gathered, &mut nb, slot.key, &slot.material, start);
-                let load = |v: &[Vec4]| {
-                    let m = transpose4(v[start..g0].try_into().unwrap());
-                    [m.x_axis, m.y_axis, m.z_axis]
-                };
-                let t = if slot.tinted {
-                    load(&gbuf.t)
-                } else {
-                    [Vec4::ONE; 3]
-                };
-                put_group(
-                    &mut gathered[nb - 1].points,
-                    lane,
-                    &load(&gbuf.p),
-                    &load(&gbuf.n),
-                    &t,
-                );
-                shaded += gid.iter().filter(|&&i| i != EMPTY).count();
-                continue;
+                w.color.background4(place, start, gid);
             }
             let za: &[Vec4; GROUP] = zpq[start..g0].try_into().unwrap();
-            // Shaded forward in pass 1 (untextured Gouraud): the colours are in `zpq.yzw`.
-            if uniform && id == FORWARD {
-                let t = transpose4(*za);
-                color.put4(place, start, &stored4([t.y_axis, t.z_axis, t.w_axis]), gid);
-                continue;
-            }
-            if uniform && id < GBUFFER {
-                let cache = &mut caches[way(id)];
-                cache.ensure(f, id);
-                if !cache.textured {
-                    let (b1, b2) = weights4(za);
-                    match mode {
-                        ShadingMode::Phong if batched => {
-                            let p = lerp3x4(&cache.p4, b1, b2);
-                            let nrm = lerp3x4(&cache.n4, b1, b2);
-                            let tint = if cache.tinted {
-                                lerp3x4(&cache.c4, b1, b2)
-                            } else {
-                                [Vec4::ONE; 3]
-                            };
-                            let lane = open_group(
-                                gathered,
-                                &mut nb,
-                                cache.material_key,
-                                &cache.material,
-                                start,
-                            );
-                            put_group(&mut gathered[nb - 1].points, lane, &p, &nrm, &tint);
-                            shaded += GROUP;
-                            continue;
-                        }
-                        ShadingMode::Gouraud => {
-                            let c = stored4(lerp3x4(&cache.c4, b1, b2));
-                            color.put4(place, start, &c, gid);
-                            shaded += GROUP;
-                            continue;
-                        }
-                        _ => {}
+            match group {
+                Group::Empty => w.color.background4(place, start, gid),
+                Group::GBuffer(slot) => w.gbuffer(gid, slot, start),
+                Group::Forward => w.forward(gid, za, start),
+                Group::Triangle(id) => {
+                    if !w.triangle(gid, id, za, start) {
+                        w.mixed(gid, za, start);
                     }
                 }
+                Group::Mixed => w.mixed(gid, za, start),
             }
-            if batched && gather_lanes(f, caches, gathered, gathered_uvd, &mut nb, gid, za, start) {
-                shaded += gid.iter().filter(|&&i| i < FORWARD).count();
-                continue;
-            }
-            if batched
-                && shade_mapped(
-                    f,
-                    caches,
-                    &mut mapped,
-                    color.reborrow(),
-                    place,
-                    ids,
-                    gid,
-                    za,
-                    start,
-                )
-            {
-                shaded += gid.iter().filter(|&&i| i != EMPTY).count();
-                continue;
-            }
-            shaded += shade_samples(
-                f,
-                caches,
-                gbuf,
-                color.reborrow(),
-                place,
-                ids,
-                zpq,
-                start..g0,
-            );
         }
     }
-
+    let Walk {
+        mut color,
+        mut mapped,
+        gathered,
+        gathered_uvd,
+        nb,
+        counts,
+        ..
+    } = w;
     shade_mapped_batch(f, &mut mapped, color.reborrow(), place, ids);
-    // Shade: a batch's missing second group repeats the first, so that it computes finite
-    // values; lanes of empty samples hold a neighbour's point (see `gather_lanes`).
-    for (b, g) in gathered[..nb].iter_mut().enumerate() {
+    shade_gathered(
+        f,
+        &mut gathered[..nb],
+        &mut gathered_uvd[..],
+        batch_colors,
+        color,
+        place,
+        ids,
+    );
+    counts
+}
+
+/// The shade phase: the tile's `gathered` batches completed (a missing second group repeats
+/// the first, so that it computes finite values; lanes of empty samples hold a neighbour's
+/// point, see `gather_lanes`; textured tints read), lit in one call to
+/// [`illum_lighting::Lighting::shade_batches`], back to back, and their colours stored.
+fn shade_gathered(
+    f: &Frame<'_, '_>,
+    gathered: &mut [Gathered],
+    gathered_uvd: &mut [[UvAt; LANES]],
+    batch_colors: &mut Vec<[Lanes; 3]>,
+    mut color: Sink<'_, '_>,
+    place: &Place,
+    ids: &[u32],
+) {
+    let nb = gathered.len();
+    for (b, g) in gathered.iter_mut().enumerate() {
         if g.groups == 1 {
             for c in 0..3 {
                 g.points.p[c].copy_within(0..GROUP, GROUP);
@@ -241,17 +384,16 @@ fn shade_tile_as<const GOURAUD: bool>(
             textured_tints(f, g, uvd);
         }
     }
-    // All the tile's batches in one call, back to back.
     if batch_colors.len() < nb {
         batch_colors.resize(nb, [[0.0; LANES]; 3]);
     }
     f.shader.lighting.shade_batches(
         f.shader.eye,
-        &gathered[..nb],
+        gathered,
         |g| (&g.material, &g.points),
         &mut batch_colors[..nb],
     );
-    for (g, colors) in gathered[..nb].iter().zip(&batch_colors[..nb]) {
+    for (g, colors) in gathered.iter().zip(&batch_colors[..nb]) {
         for (grp, &start) in g.start[..g.groups].iter().enumerate() {
             let lane = grp * GROUP;
             let c = stored4(map3([0, 1, 2], |c| {
@@ -266,7 +408,6 @@ fn shade_tile_as<const GOURAUD: bool>(
             );
         }
     }
-    shaded
 }
 
 /// Samples `range` of the tile one by one (edges of textured or multi-material groups, and

@@ -4,7 +4,9 @@
 
 use glam::Vec3;
 use illum_image::Image;
-use illum_raster::{DrawMesh, Framebuffer, MetalRough, Renderer, Surface, Texture, Visibility};
+use illum_raster::{
+    DrawMesh, FrameInput, Framebuffer, MetalRough, Renderer, Surface, Texture, Visibility,
+};
 use illum_trace::{Normalization, PathCamera, PathScene, PathSettings, ShadowTester};
 
 use super::Prepared;
@@ -122,15 +124,11 @@ impl Prepared {
         let shadows = bvh
             .filter(|_| self.shadows)
             .map(|bvh| Shadows(ShadowTester::new(bvh)));
+        let input = FrameInput::new(&self.camera, &self.lighting, &meshes, &self.settings)
+            .with_surfaces(&surfaces)
+            .with_visibility(shadows.as_ref().map(|s| s as &dyn Visibility));
         let frame = renderer
-            .render_textured(
-                &self.camera,
-                &self.lighting,
-                &meshes,
-                &surfaces,
-                &self.settings,
-                shadows.as_ref().map(|s| s as &dyn Visibility),
-            )
+            .render(&input)
             .map_err(|source| SceneError::Raster {
                 file: self.origin.clone(),
                 source,
