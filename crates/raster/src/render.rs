@@ -9,7 +9,7 @@ use glam::{Vec3, Vec3A};
 use illum_lighting::Lighting;
 
 use crate::clip::{ScreenVert, Viewport};
-use crate::frame::{Frame, Grid, MeshInfo, Shader, Slot, lay_out};
+use crate::frame::{Frame, Grid, Layout, MeshInfo, Shader, Slot, lay_out};
 use crate::geometry::{clear_flags, cull_clusters, transform_vertices};
 use crate::light::{light_corners, light_faces, light_vertices};
 use crate::setup::{Blends, Chunk, setup};
@@ -146,6 +146,53 @@ impl Renderer {
         }
     }
 
+    /// The vertex stage and what is lit before the setup (Gouraud corners of multi-material
+    /// meshes); the Gouraud vertex and flat face flags cleared for the setup to set.
+    #[allow(clippy::too_many_arguments)]
+    fn geometry(
+        &mut self,
+        meshes: &[DrawMesh<'_>],
+        camera: &Camera,
+        vp: &glam::Mat4,
+        view: Viewport,
+        layout: Layout,
+        shader: Shader<'_>,
+        (gouraud, flat): (bool, bool),
+    ) {
+        cull_clusters(
+            meshes,
+            &self.info,
+            camera.eye,
+            layout.clusters,
+            &mut self.facing,
+            &mut self.needed,
+        );
+        transform_vertices(
+            meshes,
+            &self.info,
+            &self.needed,
+            vp,
+            view,
+            layout.nv,
+            &mut self.verts,
+        );
+        self.vert_colors
+            .resize(if gouraud { layout.nv } else { 0 }, Vec3A::ZERO);
+        if gouraud {
+            clear_flags(&mut self.used, layout.nv);
+        }
+        light_corners(
+            meshes,
+            &self.info,
+            shader,
+            layout.nc,
+            &mut self.corner_colors,
+        );
+        if flat {
+            clear_flags(&mut self.face_used, layout.nf);
+        }
+    }
+
     /// One frame, stage by stage (with `count`, pass 1 alone, counting hits).
     #[allow(clippy::too_many_arguments)]
     fn run_frame<'m>(
@@ -184,38 +231,7 @@ impl Renderer {
         let flat = !count && settings.shading == ShadingMode::Flat;
 
         let t_start = Instant::now();
-        cull_clusters(
-            meshes,
-            &self.info,
-            camera.eye,
-            layout.clusters,
-            &mut self.facing,
-            &mut self.needed,
-        );
-        transform_vertices(
-            meshes,
-            &self.info,
-            &self.needed,
-            &vp,
-            view,
-            layout.nv,
-            &mut self.verts,
-        );
-        self.vert_colors
-            .resize(if gouraud { layout.nv } else { 0 }, Vec3A::ZERO);
-        if gouraud {
-            clear_flags(&mut self.used, layout.nv);
-        }
-        light_corners(
-            meshes,
-            &self.info,
-            shader,
-            layout.nc,
-            &mut self.corner_colors,
-        );
-        if flat {
-            clear_flags(&mut self.face_used, layout.nf);
-        }
+        self.geometry(meshes, camera, &vp, view, layout, shader, (gouraud, flat));
 
         let t_geometry = Instant::now();
         let frame = Frame {
