@@ -1,5 +1,9 @@
 //! Linear float RGBA images for illum: OpenEXR and PNG/JPEG in and out, tone mapping, image differences.
 //!
+#![doc = include_str!("../README.md")]
+//!
+//! ## Contents
+//!
 //! - [`Image`]: linear RGB plus coverage `A` in [0, 1], row-major, row 0 on top.
 //! - OpenEXR ([`write_exr`], [`read_exr`]): linear values kept exactly (f32 bit for bit, or f16 on
 //!   request); the same image always gives the same bytes. Reads real files: RGBA, RGB, Y or a single
@@ -13,6 +17,10 @@
 //! - [`diff`]: max, mean and 99th-percentile absolute error, RMSE, PSNR and a coverage mismatch count.
 //!
 //! Errors are one typed [`ImageError`] that names the file; decoders never panic on corrupt input.
+//!
+//! ## Files
+//!
+//! A ramp written as linear EXR and as a display PNG:
 //!
 //! ```
 //! use illum_image::{Display, Image, OutputOptions, ToneMap, diff, read_exr, write_image};

@@ -1,6 +1,10 @@
 //! The classical illumination models of Rogers' *Procedural Elements for Computer Graphics*
 //! (after Phong 1975 and Blinn 1977), one shading function per RGB channel, in linear values.
 //!
+#![doc = include_str!("../README.md")]
+//!
+//! ## The model
+//!
 //! The full model (the lecture's model 4, with several lights added linearly) is
 //!
 //! ```text
@@ -19,22 +23,6 @@
 //! rounded power (and `+0` where the power would be below `2^-126`, the smallest normal `f32`);
 //! others use `powf`. The scalar model ([`Lighting::shade`]) and the eight-lane
 //! batch ([`Lighting::shade_batch`]) raise them the same way and give the same bits.
-//!
-//! ```
-//! use glam::Vec3;
-//! use illum_lighting::{Light, Lighting, Material};
-//!
-//! // A point lit head-on by a light at the eye: I = Ka Ia + Il Kd + Il Ks.
-//! let lighting = Lighting {
-//!     ambient: Vec3::splat(0.3),
-//!     lights: vec![Light::point(Vec3::new(0.0, 0.0, 5.0), Vec3::ONE)],
-//!     ..Lighting::default()
-//! };
-//! let material = Material::grey(0.6, 0.3, 0.2, 20.0);
-//! let eye = Vec3::new(0.0, 0.0, 5.0);
-//! let i = lighting.shade(&material, Vec3::ZERO, Vec3::Z, eye);
-//! assert!((i.x - (0.6 * 0.3 + 0.3 + 0.2)).abs() < 1e-6);
-//! ```
 //!
 //! [`Lighting::shade_batch`] evaluates the same model at eight points at once (structure of
 //! arrays), for renderers that shade many points.

@@ -1,5 +1,9 @@
 //! Polygon meshes, vertex normals by cross products, builtin shapes, OBJ and glTF loading.
 //!
+#![doc = include_str!("../README.md")]
+//!
+//! ## Contents
+//!
 //! Everything about geometry before it reaches the rasterizer:
 //! - [`Mesh`]: positions, faces of any length in a flat index buffer, optional per-vertex normals,
 //!   texture coordinates and colours, a material per face;
@@ -9,15 +13,8 @@
 //! - [`shapes`]: sphere, cube, plane, torus, grid and the Utah teapot with exact tessellations;
 //! - [`load`]: OBJ/MTL (feature `obj`) and glTF 2.0 (feature `gltf`) into a [`Model`].
 //!
-//! Both loader features are on by default; `default-features = false` leaves only glam, rayon
-//! and thiserror. Conventions: right-handed, Y up, faces counter-clockwise seen from outside.
-//!
-//! ```
-//! use illum_mesh::shapes;
-//! let sphere = shapes::sphere(32).unwrap().with_smooth_normals();
-//! let n = sphere.normals.as_ref().unwrap();
-//! assert!((n[0] - glam::Vec3::Y).length() < 1e-6);
-//! ```
+//! Conventions: right-handed, Y up, faces counter-clockwise seen from outside.
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 mod error;
 mod mesh;

@@ -1,6 +1,10 @@
 //! Ray queries for illum: a BVH over world-space triangles built with obvhs, exact hard shadows
 //! for the rasterizer, and a path-traced global-illumination reference.
 //!
+#![doc = include_str!("../README.md")]
+//!
+//! ## Contents
+//!
 //! - [`TriangleBvh`]: an obvhs PLOC build converted to a compressed wide BVH8, with
 //!   [`TriangleBvh::closest_hit`] and [`TriangleBvh::any_hit`]; triangles are tested with the
 //!   watertight algorithm of Woop, Benthin and Wald (2013), implemented here ([`intersect_triangle`]),
@@ -8,7 +12,6 @@
 //! - [`ShadowTester`]: whether a point sees a light (the rasterizer's visibility hook).
 //! - [`render_path`]: a path tracer with next-event estimation to the delta lights of
 //!   illum-lighting and the lecture's material read as a BRDF (Lafortune and Willems 1994).
-#![cfg_attr(docsrs, feature(doc_auto_cfg))]
 
 mod bvh;
 mod error;
