@@ -1,10 +1,16 @@
 //! The illum scene format and the pipeline that turns a scene into an image.
 //!
+#![doc = include_str!("../README.md")]
+//!
+//! ## Contents
+//!
 //! A scene is a TOML file (documented key by key in `docs/scene-format.md`) or a model file
 //! (`.obj`, `.gltf`, `.glb`) framed by an automatic camera and lit by a key/fill/rim rig.
 //! [`Scene`] is the parsed, validated description with every default filled in; [`Prepared`]
 //! holds the meshes in world space with normals and materials resolved, ready to render many
 //! frames with one reusable [`illum_raster::Renderer`].
+//!
+//! [`Overrides`] (what the command line's flags set) change a parsed scene before it is prepared:
 //!
 //! ```
 //! use std::path::Path;
