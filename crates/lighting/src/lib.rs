@@ -35,6 +35,7 @@ mod light;
 mod material;
 mod model;
 mod power;
+pub mod spectrum;
 
 #[cfg(feature = "testing")]
 pub use batch::pow_lanes;
