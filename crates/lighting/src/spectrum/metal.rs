@@ -217,15 +217,17 @@ mod tests {
             let gap = (f0 - published).abs().max_element();
             assert!(gap < tolerance, "{metal:?}: F0 {f0}, published {published}");
         }
-        // This data's own F0, computed apart (complex Fresnel in Python on the same rows).
-        let au = srgb_under_d65(Metal::Au, 1.0);
-        assert!(
-            (au - DVec3::new(1.0376, 0.7284, 0.3646))
-                .abs()
-                .max_element()
-                < 1e-3,
-            "{au}"
-        );
+        // This data's own F0 (docs/illumination-models.md), computed apart: the complex Fresnel
+        // equations in Python's cmath on the same rows and tables.
+        for (metal, own) in [
+            (Metal::Au, DVec3::new(1.0376, 0.7284, 0.3646)),
+            (Metal::Cu, DVec3::new(0.9317, 0.6227, 0.5223)),
+            (Metal::Ag, DVec3::new(0.9894, 0.9840, 0.9778)),
+            (Metal::Al, DVec3::new(0.9073, 0.9159, 0.9223)),
+        ] {
+            let f0 = srgb_under_d65(metal, 1.0);
+            assert!((f0 - own).abs().max_element() < 1e-3, "{metal:?}: {f0}");
+        }
         // The hues: gold and copper red > green > blue, silver and aluminium nearly neutral.
         for metal in [Metal::Au, Metal::Cu] {
             let c = srgb_under_d65(metal, 1.0);
@@ -246,6 +248,16 @@ mod tests {
             let c = srgb_under_d65(Metal::Au, cos_i);
             assert!(c.z >= previous_blue, "blue at cos i = {cos_i}: {}", c.z);
             previous_blue = c.z;
+        }
+        // The docs' table, computed apart as above.
+        for (cos_i, own) in [
+            (0.5, DVec3::new(1.020, 0.738, 0.401)),
+            (0.2, DVec3::new(0.992, 0.819, 0.568)),
+            (0.1, DVec3::new(0.992, 0.893, 0.724)),
+            (0.05, DVec3::new(0.996, 0.942, 0.843)),
+        ] {
+            let c = srgb_under_d65(Metal::Au, cos_i);
+            assert!((c - own).abs().max_element() < 1e-3, "cos i = {cos_i}: {c}");
         }
         let grazing = srgb_under_d65(Metal::Au, 0.0);
         assert!(
