@@ -11,6 +11,7 @@
 //!   lecture's `w(i, lambda)`.
 //! - [`table`]: the per-channel tables over `cos i` that carry a spectral `w(i, lambda)` (alone, or
 //!   times a light's spectrum) into the three-channel shading.
+//! - [`products`]: the spectral mode's per-(material, light) products, integrated once.
 //!
 //! No crate provides these together without heavy dependencies (`colorimetry` pulls in nalgebra
 //! and geo; `rgb2spec` ships no tables and solves nothing per colour), so the published tables
@@ -30,6 +31,7 @@ pub mod cie;
 pub mod color;
 pub mod fresnel;
 pub mod metal;
+pub mod products;
 pub mod rgb2spec;
 pub mod table;
 
