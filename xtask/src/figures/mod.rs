@@ -16,6 +16,7 @@ pub mod canvas;
 mod lecture;
 mod scanline;
 mod shading;
+mod spectral;
 
 use std::path::Path;
 use std::time::Instant;
@@ -68,7 +69,7 @@ type Build = fn(&mut Ctx) -> Result<Canvas, String>;
 
 /// Every figure, in the page's order.
 fn all(ctx: &mut Ctx) -> Result<Vec<Figure>, String> {
-    let plain_figures: [(&'static str, Build); 12] = [
+    let plain_figures: [(&'static str, Build); 13] = [
         ("fig01-ambient.png", lecture::ambient),
         ("fig02-diffuse.png", lecture::diffuse),
         ("fig03-specular.png", lecture::specular),
@@ -81,6 +82,7 @@ fn all(ctx: &mut Ctx) -> Result<Vec<Figure>, String> {
         ("fig10-highlight.png", shading::highlight),
         ("fig11-scanline.png", scanline::scanline),
         ("fig12-perspective.png", scanline::perspective),
+        ("fig13-gold-w.png", spectral::gold),
     ];
     let mut figures = Vec::new();
     for (file, build) in plain_figures {
