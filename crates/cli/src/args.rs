@@ -28,6 +28,8 @@ pub enum Command {
     Info(InfoArgs),
     /// Prepare a scene once, then time repeated frames; prints one `key=value` line.
     Bench(BenchArgs),
+    /// Render a manifest of many models, one shard per process (`illum batch plan` writes it).
+    Batch(crate::batch::args::BatchArgs),
 }
 
 /// `illum render INPUT -o OUT [-o OUT ...]`.

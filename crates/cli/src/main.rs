@@ -4,12 +4,14 @@
 //! illum render SCENE.toml|MODEL.(obj|gltf|glb) -o OUT.png [-o OUT.exr ...] [flags]
 //! illum info SCENE|MODEL
 //! illum bench SCENE.toml [--frames N] [--threads T]
+//! illum batch plan DIR... > manifest.jsonl; illum batch manifest.jsonl --out DIR --report DIR
 //! ```
 //!
 //! Errors are one line on stderr, `illum: <file>:<line>:<col>: message`; the exit code is 2 for bad
 //! usage or input, 1 for I/O failures, 130 after SIGINT. No output file is left behind on failure.
 
 mod args;
+mod batch;
 mod error;
 mod interrupt;
 mod output;
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
         Command::Render(a) => render(&a),
         Command::Info(a) => info(&a),
         Command::Bench(a) => bench(&a),
+        Command::Batch(a) => batch::batch(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -58,6 +58,7 @@ mod buffer;
 mod diff;
 mod error;
 mod exr_io;
+mod fast_png;
 mod format;
 mod ldr;
 mod tone;
@@ -67,6 +68,7 @@ pub use buffer::Image;
 pub use diff::{COVERAGE_TOLERANCE, ImageDiff, diff};
 pub use error::ImageError;
 pub use exr_io::{ExrPrecision, decode_exr, encode_exr, read_exr, write_exr};
+pub use fast_png::encode_png_fast;
 pub use format::{Format, OutputOptions, write_image};
 pub use ldr::{
     Rgba8, decode_ldr, decode_rgba8, encode_jpeg, encode_png, read_ldr, read_rgba8, write_jpeg,
