@@ -200,7 +200,10 @@ mod tests {
             assert!(parse_shard(bad).is_err(), "{bad}");
         }
         let e = parse_shard("5/4").unwrap_err();
-        assert!(e.contains("shard index 5") && e.contains("0 <= K < N"), "{e}");
+        assert!(
+            e.contains("shard index 5") && e.contains("0 <= K < N"),
+            "{e}"
+        );
     }
 
     #[test]
