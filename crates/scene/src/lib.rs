@@ -30,6 +30,7 @@
 mod error;
 mod format;
 mod model;
+mod pick;
 mod prepare;
 mod spec;
 
@@ -42,6 +43,7 @@ pub use illum_lighting::SpecularModel;
 pub use illum_raster::{Interpolation, ShadingMode};
 pub use illum_trace::Normalization;
 pub use model::{MODEL_AMBIENT, RIG, VIEW_AZIMUTH_DEG, VIEW_ELEVATION_DEG};
+pub use pick::{Corner, Pick, Picker};
 pub use prepare::{CameraInfo, LightInfo, MaterialInfo, Prepared, SceneInfo};
 pub use spec::{
     Builtin, CameraSpec, DEFAULT_AMBIENT, ImageSpec, LightSpec, MAX_BOUNCES, MAX_SAMPLES_PER_FRAME,
