@@ -1,5 +1,6 @@
 //! The command-line interface: subcommands, flags and their value sets (clap derive).
 
+use std::net::IpAddr;
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -30,6 +31,8 @@ pub enum Command {
     Bench(BenchArgs),
     /// Render a manifest of many models, one shard per process (`illum batch plan` writes it).
     Batch(crate::batch::args::BatchArgs),
+    /// Serve the lecture as a live page: every coefficient a slider, a probe under each pixel.
+    Serve(ServeArgs),
 }
 
 /// `illum render INPUT -o OUT [-o OUT ...]`.
@@ -91,6 +94,22 @@ pub struct BenchArgs {
     /// Scene overrides.
     #[command(flatten)]
     pub frame: FrameArgs,
+    /// How a model file is framed.
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+/// `illum serve [INPUT] [--port P] [--bind ADDR]`.
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    /// The scene (.toml) or model (.obj, .gltf, .glb) to show (default: the lecture's sphere).
+    pub input: Option<PathBuf>,
+    /// The TCP port (0: any free port; the address is printed on stdout).
+    #[arg(long, default_value_t = 8080)]
+    pub port: u16,
+    /// The address to listen on; the default serves this machine only.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub bind: IpAddr,
     /// How a model file is framed.
     #[command(flatten)]
     pub model: ModelArgs,

@@ -5,6 +5,7 @@
 //! illum info SCENE|MODEL
 //! illum bench SCENE.toml [--frames N] [--threads T]
 //! illum batch plan DIR... > manifest.jsonl; illum batch manifest.jsonl --out DIR --report DIR
+//! illum serve [SCENE|MODEL] [--port 8080] [--bind 127.0.0.1]
 //! ```
 //!
 //! Errors are one line on stderr, `illum: <file>:<line>:<col>: message`; the exit code is 2 for bad
@@ -16,6 +17,7 @@ mod error;
 mod interrupt;
 mod output;
 mod progress;
+mod serve;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
         Command::Info(a) => info(&a),
         Command::Bench(a) => bench(&a),
         Command::Batch(a) => batch::batch(&a),
+        Command::Serve(a) => serve::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
