@@ -38,7 +38,10 @@ pub fn run(a: &ServeArgs) -> Result<(), CliError> {
     let (scene, name) = match &a.input {
         Some(path) => (
             crate::load(path, &a.model, &FrameArgs::default())?,
-            path.display().to_string(),
+            path.file_name().map_or_else(
+                || path.display().to_string(),
+                |n| n.to_string_lossy().into_owned(),
+            ),
         ),
         None => (
             Scene::from_toml_str(LECTURE, Path::new("lecture.toml"))?,
