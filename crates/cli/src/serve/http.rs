@@ -13,9 +13,10 @@ use illum_scene::{Picker, Prepared, Scene};
 use serde_json::{Value, json};
 
 use super::page;
-use super::params::{self, KEYS, Kind, PROBE_KEYS, ParamError, Params};
+use super::params::{KEYS, Kind, PROBE_KEYS, ParamError, Params};
 use super::probe;
 use super::render::{self, RendererPool};
+use super::values;
 
 /// The longest request target (path and query) accepted, in bytes.
 pub const MAX_URL: usize = 8192;
@@ -107,7 +108,7 @@ impl App {
     /// scene cannot take left out (segments without a builtin shape, a directional light's
     /// position).
     fn describe(&self) -> Value {
-        let values = params::scene_values(&self.scene);
+        let values = values::scene_values(&self.scene);
         let keys: Vec<Value> = KEYS
             .iter()
             .filter_map(|k| {

@@ -5,6 +5,7 @@
 //! - [`params`]: the query keys, their validation and how they change the scene;
 //! - [`render`]: one frame as `illum render` makes it, as a PNG or as raw RGBA;
 //! - [`probe`]: the model's vectors and terms under one pixel;
+//! - [`values`]: the scene's value of each key, where the page starts;
 //! - [`page`]: the HTML, CSS and JavaScript of the page.
 
 mod http;
@@ -12,6 +13,7 @@ mod page;
 mod params;
 mod probe;
 mod render;
+mod values;
 
 use std::net::SocketAddr;
 use std::path::Path;

@@ -8,7 +8,7 @@
 use glam::Vec3;
 use illum_lighting::{Attenuation, Material};
 use illum_scene::{
-    Interpolation, LightSpec, MeshSource, Overrides, Scene, ShadingMode, SpecularModel,
+    Builtin, Interpolation, LightSpec, MeshSource, Overrides, Scene, ShadingMode, SpecularModel,
     default_material,
 };
 use percent_encoding::percent_decode_str;
@@ -342,6 +342,18 @@ impl Params {
         let mut any = false;
         for object in &mut scene.objects {
             if let MeshSource::Builtin(b) = object.mesh {
+                // The teapot's 32 patches take segments^2 quads each: 64 gives 262,144
+                // triangles, as many as the 512 of the other shapes.
+                let most = if b == Builtin::Teapot { 64 } else { 512 };
+                if segments > most {
+                    return Err(ParamError::at(
+                        "segments",
+                        format!(
+                            "a {} takes at most {most} segments, got {segments}",
+                            b.name()
+                        ),
+                    ));
+                }
                 if segments < b.min_segments() {
                     return Err(ParamError::at(
                         "segments",
@@ -540,110 +552,6 @@ fn parse_value(key: &Key, text: &str) -> Result<Value, ParamError> {
     }
 }
 
-/// The scene's value of each key, as the page's sliders start: the first object's material (the
-/// default material where it has none), `Ia`, the first light, the frame's settings. Colours are
-/// the coefficient over its largest channel, with that channel as the scalar.
-#[must_use]
-pub fn scene_values(scene: &Scene) -> Vec<(&'static str, serde_json::Value)> {
-    use serde_json::json;
-    let num = super::probe::short;
-    let m = scene
-        .objects
-        .first()
-        .and_then(|o| o.material)
-        .unwrap_or_else(default_material);
-    let split = |v: Vec3| {
-        let s = v.max_element();
-        let c = if s > 0.0 { v / s } else { Vec3::ONE };
-        let [r, g, b] = c.to_array().map(illum_image::linear_to_srgb8);
-        let hex = format!("{r:02x}{g:02x}{b:02x}");
-        (num(s), json!(hex))
-    };
-    let mut out = Vec::new();
-    for (name, v) in [
-        ("ka", m.ka),
-        ("kd", m.kd),
-        ("ks", m.ks),
-        ("ia", scene.ambient),
-    ] {
-        let (s, c) = split(v);
-        out.push((name, s));
-        out.push((colour_key(name), c));
-    }
-    out.push(("n", num(m.n)));
-    let light = scene.lights.first().copied().unwrap_or(LightSpec::DEFAULT);
-    let (position, intensity, attenuation) = match light {
-        LightSpec::Point {
-            position,
-            intensity,
-            attenuation,
-        }
-        | LightSpec::Spot {
-            position,
-            intensity,
-            attenuation,
-            ..
-        } => (Some(position), intensity, Some(attenuation)),
-        LightSpec::Directional { intensity, .. } => (None, intensity, None),
-    };
-    let (s, c) = split(intensity);
-    out.push(("il", s));
-    out.push(("il_color", c));
-    if let Some(a) = attenuation {
-        out.push(("p", num(a.p)));
-        out.push(("k", num(a.k)));
-    }
-    if let Some(p) = position {
-        out.push(("lx", num(p.x)));
-        out.push(("ly", num(p.y)));
-        out.push(("lz", num(p.z)));
-    }
-    let s = &scene.shading;
-    out.push((
-        "shading",
-        json!(match s.mode {
-            ShadingMode::Flat => "flat",
-            ShadingMode::Gouraud => "gouraud",
-            ShadingMode::Phong => "phong",
-        }),
-    ));
-    out.push((
-        "specular",
-        json!(match s.specular {
-            SpecularModel::Phong => "phong",
-            SpecularModel::Blinn => "blinn",
-        }),
-    ));
-    out.push((
-        "interpolation",
-        json!(match s.interpolation {
-            Interpolation::Screen => "screen",
-            Interpolation::Perspective => "perspective",
-        }),
-    ));
-    out.push(("terms", json!("all")));
-    if let Some(o) = scene
-        .objects
-        .iter()
-        .find(|o| matches!(o.mesh, MeshSource::Builtin(_)))
-    {
-        out.push(("segments", json!(o.segments)));
-    }
-    out.push(("width", json!(scene.image.width.min(MAX_SIDE))));
-    out.push(("height", json!(scene.image.height.min(MAX_SIDE))));
-    out.push(("samples", json!(scene.image.samples.min(MAX_SAMPLES))));
-    out
-}
-
-fn colour_key(name: &str) -> &'static str {
-    match name {
-        "ka" => "ka_color",
-        "kd" => "kd_color",
-        "ks" => "ks_color",
-        _ => "ia_color",
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use std::path::Path;
@@ -741,28 +649,17 @@ mod tests {
             )
             .unwrap_err();
         assert_eq!(e.key.as_deref(), Some("segments"));
-    }
-
-    #[test]
-    fn scene_values_round_trip_through_the_table() {
-        let s = lecture();
-        let values = scene_values(&s);
-        let query: Vec<String> = values
-            .iter()
-            .map(|(k, v)| {
-                format!(
-                    "{k}={}",
-                    v.as_str().map_or_else(|| v.to_string(), str::to_owned)
-                )
-            })
-            .collect();
-        let p = Params::parse(&query.join("&"), &[]).unwrap();
-        let mut applied = s.clone();
-        p.apply(&mut applied).unwrap();
-        // Every value the page starts from describes the scene itself.
-        assert_eq!(applied.objects[0].material, s.objects[0].material);
-        assert_eq!(applied.lights, s.lights);
-        assert_eq!(applied.ambient, s.ambient);
-        assert_eq!(applied.shading, s.shading);
+        let teapot = "[[object]]\nmesh = \"teapot\"\nsegments = 8\n";
+        let mut t = Scene::from_toml_str(teapot, Path::new("t.toml")).unwrap();
+        let e = Params::parse("segments=65", &[])
+            .unwrap()
+            .apply(&mut t)
+            .unwrap_err();
+        assert!(e.message.contains("at most 64"), "{}", e.message);
+        Params::parse("segments=64", &[])
+            .unwrap()
+            .apply(&mut t)
+            .unwrap();
+        assert_eq!(t.objects[0].segments, 64);
     }
 }
