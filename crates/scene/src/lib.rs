@@ -31,7 +31,7 @@ mod error;
 mod format;
 mod model;
 mod pick;
-mod prepare;
+pub(crate) mod prepare;
 mod spec;
 
 use std::path::{Path, PathBuf};

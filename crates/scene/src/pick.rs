@@ -17,7 +17,7 @@ use illum_mesh::{LoadOptions, Mesh, Model, ModelMaterial, shapes};
 use illum_raster::{Interpolation, Settings};
 use illum_trace::{PathCamera, Ray, TriangleBvh};
 
-use crate::model::{gltf_material, mtl_material};
+use crate::prepare::material::{gltf_material, mtl_material};
 use crate::spec::{Builtin, MeshSource, NormalsMode, default_material};
 use crate::{Prepared, Scene, SceneError};
 

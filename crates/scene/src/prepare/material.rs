@@ -248,7 +248,7 @@ fn emission(m: &ModelMaterial) -> Vec3 {
 
 /// An MTL material as it is: `Ka`, `Kd`, `Ks`, `Ns`; a missing statement takes the default
 /// material's value (ka 0.6, kd 0.3, ks 0.2, n 20).
-fn mtl_material(m: &MtlMaterial) -> Material {
+pub(crate) fn mtl_material(m: &MtlMaterial) -> Material {
     let d = default_material();
     let rgb = |v: Option<[f32; 3]>, d: Vec3| v.map_or(d, Vec3::from_array);
     sanitize(Material::new(
@@ -270,7 +270,7 @@ fn mtl_material(m: &MtlMaterial) -> Material {
 /// reads the texture per sample); `Kd` and `Ks` are linear in `m`, so they are the texture's
 /// mean coefficients. Without it, `m` is [`assumed_metallic`]: the factor, except where it
 /// stands for a texture that is not read.
-fn gltf_material(m: &GltfMaterial, mr_mean: Option<glam::Vec4>) -> Material {
+pub(crate) fn gltf_material(m: &GltfMaterial, mr_mean: Option<glam::Vec4>) -> Material {
     let c = Vec3::new(m.base_color[0], m.base_color[1], m.base_color[2]);
     let (metallic, roughness) = match mr_mean {
         Some(t) => (m.metallic * t.z, m.roughness * t.y),

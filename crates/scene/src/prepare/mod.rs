@@ -6,7 +6,7 @@ mod frame;
 mod info;
 mod lights;
 mod limits;
-mod material;
+pub(crate) mod material;
 mod object;
 mod textures;
 mod tracer;
