@@ -4,6 +4,8 @@
 //! data and materials); the output is a [`Framebuffer`] of linear RGB plus coverage. The
 //! illumination model is [`illum_lighting::Lighting`].
 //!
+#![doc = include_str!("../README.md")]
+//!
 //! # Pipeline
 //! Geometry, setup and binning, lighting of what is drawn, then per tile pass 1 (visibility),
 //! pass 2 (shading), blending and resolve: `docs/architecture.md` describes each stage and the
@@ -14,40 +16,6 @@
 //! or polygons that share an edge cover each sample exactly once (top-left rule). The result is
 //! identical for any thread count and tile size.
 //!
-//! # Example
-//! ```
-//! use glam::Vec3;
-//! use illum_lighting::{Light, Lighting, Material};
-//! use illum_raster::{Camera, DrawMesh, FrameInput, Primitives, Renderer, Settings};
-//!
-//! // One triangle facing the camera.
-//! let positions = [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
-//! let normals = [Vec3::Z; 3];
-//! let mesh = DrawMesh {
-//!     positions: &positions,
-//!     normals: &normals,
-//!     colors: None,
-//!     primitives: Primitives::Triangles { triangles: &[[0, 1, 2]], source_face: &[0] },
-//!     face_normals: &[Vec3::Z],
-//!     face_centroids: &[Vec3::new(0.0, -1.0 / 3.0, 0.0)],
-//!     face_materials: &[0],
-//!     materials: &[Material::grey(0.2, 0.7, 0.0, 1.0)],
-//!     clusters: None,
-//! };
-//! let camera = Camera { eye: Vec3::new(0.0, 0.0, 3.0), ..Camera::default() };
-//! let lighting = Lighting {
-//!     ambient: Vec3::ONE,
-//!     lights: vec![Light::directional(Vec3::NEG_Z, Vec3::ONE)],
-//!     ..Lighting::default()
-//! };
-//! let settings = Settings { width: 64, height: 48, ..Settings::default() };
-//! let mut renderer = Renderer::new();
-//! let meshes = [mesh];
-//! let frame = renderer.render(&FrameInput::new(&camera, &lighting, &meshes, &settings)).unwrap();
-//! let centre = frame.pixel(32, 24);
-//! assert!((centre[0] - 0.9).abs() < 1e-5); // Ka Ia + Kd Il (N.L = 1)
-//! assert_eq!(centre[3], 1.0);
-//! ```
 
 mod blend;
 mod camera;

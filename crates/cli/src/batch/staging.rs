@@ -18,7 +18,7 @@ use crate::error::{CliError, EXIT_INTERRUPTED};
 pub const STAGING: &str = ".illum-staging";
 
 /// Age after which another host's staging folder is taken as abandoned.
-pub const STALE_AFTER: Duration = Duration::from_secs(24 * 3600);
+pub const STALE_AFTER: Duration = Duration::from_hours(24);
 
 /// The folder the signal handler removes.
 static ACTIVE: Mutex<Option<PathBuf>> = Mutex::new(None);
