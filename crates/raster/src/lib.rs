@@ -389,7 +389,9 @@ pub struct FrameStats {
 /// Pass 1 counts the samples that each way of drawing a triangle covered (before the depth
 /// test, so overdraw counts twice), but forward Gouraud and whole polygons the samples they
 /// shaded (after it); pass 2 counts the samples that each way of shading a group of four
-/// neighbours shaded or stored.
+/// neighbours shaded or stored. Pass 1's triangle counts (`deferred`, `forward_gouraud`,
+/// `forward_phong`, `masked`) are gathered only with the crate's `testing` feature, which its own
+/// tests enable: summing them costs 2 % of a 1M-triangle frame; without it they stay 0.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PathCounts {
     /// Pass 1: triangles whose samples keep their id and weights for pass 2 (deferred).

@@ -168,17 +168,23 @@ impl Run<'_, '_, '_> {
                     let (tri, face) = (triangles[t], source_face[t]);
                     let g = &mut *gbuf;
                     let id = ForwardPhong::id(f, ch.mesh, face);
-                    forward += raster_triangle_lazy(s, tile, *v, id, false, move || {
-                        let fp = ForwardPhong::new(f, ch.mesh, tri);
-                        move |i, a| {
-                            fp.write(g, i, a);
-                            Some(a)
-                        }
-                    });
+                    tally(
+                        &mut forward,
+                        raster_triangle_lazy(s, tile, *v, id, false, move || {
+                            let fp = ForwardPhong::new(f, ch.mesh, tri);
+                            move |i, a| {
+                                fp.write(g, i, a);
+                                Some(a)
+                            }
+                        }),
+                    );
                 } else if K::MASKED {
-                    deferred += raster_masked(s, f, tile, v, *id, count, ch.mesh);
+                    tally(
+                        &mut deferred,
+                        raster_masked(s, f, tile, v, *id, count, ch.mesh),
+                    );
                 } else {
-                    deferred += raster_triangle(s, tile, v, *id, count);
+                    tally(&mut deferred, raster_triangle(s, tile, v, *id, count));
                 }
                 continue;
             }
@@ -214,27 +220,33 @@ impl Run<'_, '_, '_> {
                 let face = source_face[(e - info.prim_base) as usize];
                 let g = &mut *gbuf;
                 let id = ForwardPhong::id(f, ch.mesh, face);
-                forward += raster_triangle_lazy(s, tile, v, id, false, move || {
-                    let fp = ForwardPhong::new(f, ch.mesh, tri);
-                    move |i, a| {
-                        fp.write(g, i, a);
-                        Some(a)
-                    }
-                });
+                tally(
+                    &mut forward,
+                    raster_triangle_lazy(s, tile, v, id, false, move || {
+                        let fp = ForwardPhong::new(f, ch.mesh, tri);
+                        move |i, a| {
+                            fp.write(g, i, a);
+                            Some(a)
+                        }
+                    }),
+                );
             } else if K::FORWARD_GOURAUD {
                 let t = (e - info.prim_base) as usize;
                 let done = &mut shaded;
                 raster_triangle_lazy(s, tile, v, FORWARD, false, move || {
                     let c = corner_colors(f, info, t, tri);
                     move |_, a| {
-                        *done += 1;
+                        tally(done, 1);
                         Some(gouraud_sample(&c, a))
                     }
                 });
             } else if K::MASKED {
-                deferred += raster_masked(s, f, tile, &{ v }, e, count, ch.mesh);
+                tally(
+                    &mut deferred,
+                    raster_masked(s, f, tile, &{ v }, e, count, ch.mesh),
+                );
             } else {
-                deferred += raster_triangle(s, tile, &{ v }, e, count);
+                tally(&mut deferred, raster_triangle(s, tile, &{ v }, e, count));
             }
         }
         // Masked runs hold the alpha-tested triangles (and those of other materials).
@@ -333,4 +345,14 @@ pub(crate) fn polygon_into_tile(
                 }
             }
     })
+}
+
+/// Adds `n` covered samples to one of pass 1's path counts ([`PathCounts`]), only with the
+/// `testing` feature: summing them for every entry cost 2 % of the 1M-triangle Phong frame's
+/// instructions (callgrind), so a build without the feature leaves pass 1's counts at 0.
+#[inline(always)]
+fn tally(count: &mut usize, n: usize) {
+    if cfg!(feature = "testing") {
+        *count += n;
+    }
 }
