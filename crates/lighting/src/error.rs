@@ -23,4 +23,12 @@ pub enum LightingError {
         /// The field, as the scene format names it.
         field: &'static str,
     },
+    /// A value that must lie in `[0, 1]` (a PBR factor) is above 1.
+    #[error("{field} is above 1 ({value})")]
+    AboveOne {
+        /// The field, as glTF names it (`metallic`, `roughness`, `baseColor`).
+        field: &'static str,
+        /// The offending value.
+        value: f32,
+    },
 }

@@ -34,6 +34,7 @@ mod error;
 mod light;
 mod material;
 mod model;
+pub mod pbr;
 mod power;
 pub mod spectrum;
 
