@@ -1,15 +1,17 @@
 //! glTF 2.0 loading (`.gltf` with external or embedded buffers, `.glb`) through the `gltf` crate.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
 
+use crate::gltf_extra::read_attributes;
+use crate::gltf_material::material;
 use crate::model::read_file;
 use crate::{
-    AlphaMode, GltfMaterial, ImageSource, LoadOptions, Mesh, MeshError, Model, ModelCamera,
-    ModelLight, ModelLightKind, ModelMaterial, TextureRef, Wrap,
+    GltfMaterial, LoadOptions, Mesh, MeshError, Model, ModelCamera, ModelLight, ModelLightKind,
+    ModelMaterial,
 };
 
 /// Extensions this loader honours when a file lists them as required.
@@ -18,7 +20,11 @@ const SUPPORTED_EXTENSIONS: [&str; 2] = ["KHR_lights_punctual", "KHR_materials_e
 /// Deeper node hierarchies are rejected (no recursion is used, so this only bounds work).
 pub const MAX_NODE_DEPTH: usize = 256;
 
-fn err(path: &Path, element: impl Into<String>, message: impl Into<String>) -> MeshError {
+pub(crate) fn err(
+    path: &Path,
+    element: impl Into<String>,
+    message: impl Into<String>,
+) -> MeshError {
     MeshError::Gltf {
         path: path.to_path_buf(),
         element: element.into(),
@@ -35,9 +41,12 @@ fn err(path: &Path, element: impl Into<String>, message: impl Into<String>) -> M
 /// [`Model::notes`]). POSITION, NORMAL, TEXCOORD_0 and COLOR_0 are read with any component type
 /// allowed by the specification (normalized integers become floats). Primitives without normals
 /// get the smooth normals of their own triangles, missing UVs are (0, 0), missing colours white.
+/// TANGENT and TEXCOORD_1 go to [`Model::extra_attributes`]; a primitive whose material has a
+/// normal map and whose file gives no TANGENT gets MikkTSpace tangents from the normal map's UV
+/// set ([`crate::generate_mikktspace`]), before its node's matrix moves it.
 /// Each glTF material becomes one [`ModelMaterial::Gltf`] at the same index (factors and the
-/// base colour, metallic-roughness and emissive texture references: image, wrap modes and
-/// coordinate set); primitives without a material use a trailing [`GltfMaterial::default`]. Cameras (perspective only) and
+/// base colour, metallic-roughness, emissive, normal and occlusion texture references: image,
+/// wrap modes, coordinate set and KHR_texture_transform; KHR_materials_unlit); primitives without a material use a trailing [`GltfMaterial::default`]. Cameras (perspective only) and
 /// KHR_lights_punctual lights are returned in world space: they look down their node's -Z with
 /// +Y up.
 ///
@@ -158,9 +167,19 @@ pub fn load_gltf(path: &Path, options: &LoadOptions) -> Result<Model, MeshError>
             };
             let element = format!("mesh {} primitive {}", mesh.index(), prim.index());
             let mut part = read_primitive(path, &element, &buffers, &prim, material)?;
+            let mut extra = read_attributes(path, &buffers, &prim, part.vertex_count())?;
+            if let Some(note) =
+                tangents_for_normal_map(&model.materials, material, &element, &mut part, &mut extra)
+            {
+                model.notes.push(note);
+            }
             if world != Mat4::IDENTITY {
                 part.transform(world);
+                extra.transform(world);
             }
+            model
+                .extra_attributes
+                .append(model.mesh.vertex_count(), &extra, part.vertex_count());
             if model.mesh.vertex_count() == 0 && model.mesh.face_count() == 0 {
                 model.mesh = part;
             } else {
@@ -183,6 +202,26 @@ pub fn load_gltf(path: &Path, options: &LoadOptions) -> Result<Model, MeshError>
         source: Box::new(e),
     })?;
     Ok(model)
+}
+
+/// MikkTSpace tangents for a primitive whose material has a normal map and whose file gives no
+/// TANGENT (glTF 2.0, "Meshes": "When tangents are not specified, client implementations SHOULD
+/// calculate tangents using default MikkTSpace algorithms"), from the normal map's UV set.
+/// A note where that is impossible (the primitive lacks that UV set).
+fn tangents_for_normal_map(
+    materials: &[ModelMaterial],
+    material: u32,
+    element: &str,
+    part: &mut Mesh,
+    extra: &mut crate::ExtraAttributes,
+) -> Option<String> {
+    let Some(ModelMaterial::Gltf(m)) = materials.get(material as usize) else {
+        return None;
+    };
+    let set = m.normal_texture.as_ref()?.texture.tex_coord;
+    (extra.tangents.is_none() && !crate::generate_mikktspace(part, extra, set)).then(|| {
+        format!("{element}: normal map without tangents and no TEXCOORD_{set} to derive them from")
+    })
 }
 
 /// Parses and validates the document; unsupported required extensions are reported first.
@@ -252,7 +291,10 @@ fn check_position_accessors(path: &Path, root: &gltf::json::Root) -> Result<(), 
 }
 
 /// The JSON chunk and the (possibly truncated) BIN chunk of a GLB file (glTF 2.0 section 4.4).
-fn split_glb<'b>(path: &Path, bytes: &'b [u8]) -> Result<(&'b [u8], Option<&'b [u8]>), MeshError> {
+pub(crate) fn split_glb<'b>(
+    path: &Path,
+    bytes: &'b [u8],
+) -> Result<(&'b [u8], Option<&'b [u8]>), MeshError> {
     let word = |at: usize| {
         bytes
             .get(at..at + 4)
@@ -291,7 +333,7 @@ fn split_glb<'b>(path: &Path, bytes: &'b [u8]) -> Result<(&'b [u8], Option<&'b [
     Ok((json, bin))
 }
 
-fn gltf_error(path: &Path, e: &gltf::Error) -> MeshError {
+pub(crate) fn gltf_error(path: &Path, e: &gltf::Error) -> MeshError {
     match e {
         gltf::Error::Validation(list) => {
             let (first, rest) = match list.split_first() {
@@ -385,7 +427,7 @@ fn read_buffer_file(file: &Path, length: usize) -> std::io::Result<Vec<u8>> {
 }
 
 /// Decodes the part after `data:` of a data URI: `[mime][;base64],payload`.
-fn decode_data_uri(rest: &str) -> Result<(Vec<u8>, Option<String>), String> {
+pub(crate) fn decode_data_uri(rest: &str) -> Result<(Vec<u8>, Option<String>), String> {
     let (head, payload) = rest.split_once(',').ok_or("data URI without ','")?;
     let mime = head
         .split(';')
@@ -400,7 +442,7 @@ fn decode_data_uri(rest: &str) -> Result<(Vec<u8>, Option<String>), String> {
 }
 
 /// `%XX` escapes of a URI reference decoded (invalid escapes are kept as written).
-fn percent_decode(s: &str) -> String {
+pub(crate) fn percent_decode(s: &str) -> String {
     percent_encoding::percent_decode_str(s)
         .decode_utf8_lossy()
         .into_owned()
@@ -557,7 +599,7 @@ fn check_accessor(path: &Path, a: &gltf::Accessor<'_>) -> Result<(), MeshError> 
     Ok(())
 }
 
-fn check_type(
+pub(crate) fn check_type(
     path: &Path,
     a: &gltf::Accessor<'_>,
     what: &str,
@@ -732,100 +774,4 @@ fn read_primitive(
         mesh = mesh.with_smooth_normals();
     }
     Ok(mesh)
-}
-
-fn wrap(w: gltf::texture::WrappingMode) -> Wrap {
-    match w {
-        gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
-        gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
-        gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
-    }
-}
-
-fn material(
-    path: &Path,
-    dir: &Path,
-    buffers: &[Vec<u8>],
-    m: &gltf::Material<'_>,
-) -> Result<GltfMaterial, MeshError> {
-    let pbr = m.pbr_metallic_roughness();
-    let texture = |tex: gltf::Texture<'_>, tex_coord: u32| -> Result<TextureRef, MeshError> {
-        let sampler = tex.sampler();
-        Ok(TextureRef {
-            image: image_source(path, dir, buffers, &tex.source())?,
-            tex_coord,
-            wrap_s: wrap(sampler.wrap_s()),
-            wrap_t: wrap(sampler.wrap_t()),
-        })
-    };
-    let base_color_texture = pbr
-        .base_color_texture()
-        .map(|i| texture(i.texture(), i.tex_coord()))
-        .transpose()?;
-    let metallic_roughness_texture = pbr
-        .metallic_roughness_texture()
-        .map(|i| texture(i.texture(), i.tex_coord()))
-        .transpose()?;
-    let emissive_texture = m
-        .emissive_texture()
-        .map(|i| texture(i.texture(), i.tex_coord()))
-        .transpose()?;
-    let strength = m.emissive_strength().unwrap_or(1.0);
-    Ok(GltfMaterial {
-        name: m.name().map(str::to_owned),
-        base_color: pbr.base_color_factor(),
-        base_color_texture,
-        metallic: pbr.metallic_factor(),
-        roughness: pbr.roughness_factor(),
-        metallic_roughness_texture,
-        emissive: m.emissive_factor().map(|e| e * strength),
-        emissive_texture,
-        alpha_mode: match m.alpha_mode() {
-            gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
-            gltf::material::AlphaMode::Mask => AlphaMode::Mask,
-            gltf::material::AlphaMode::Blend => AlphaMode::Blend,
-        },
-        alpha_cutoff: m.alpha_cutoff().unwrap_or(0.5),
-        double_sided: m.double_sided(),
-    })
-}
-
-fn image_source(
-    path: &Path,
-    dir: &Path,
-    buffers: &[Vec<u8>],
-    img: &gltf::Image<'_>,
-) -> Result<ImageSource, MeshError> {
-    let element = format!("image {}", img.index());
-    match img.source() {
-        gltf::image::Source::Uri { uri, mime_type } => {
-            if let Some(rest) = uri.strip_prefix("data:") {
-                let (data, mime) = decode_data_uri(rest).map_err(|m| err(path, &element, m))?;
-                Ok(ImageSource::Bytes {
-                    data,
-                    mime: mime.or_else(|| mime_type.map(str::to_owned)),
-                })
-            } else {
-                Ok(ImageSource::Path(
-                    dir.join(PathBuf::from(percent_decode(uri))),
-                ))
-            }
-        }
-        gltf::image::Source::View { view, mime_type } => {
-            let data = buffers
-                .get(view.buffer().index())
-                .and_then(|b| b.get(view.offset()..view.offset().checked_add(view.length())?))
-                .ok_or_else(|| {
-                    err(
-                        path,
-                        &element,
-                        format!("buffer view {} is out of its buffer", view.index()),
-                    )
-                })?;
-            Ok(ImageSource::Bytes {
-                data: data.to_vec(),
-                mime: Some(mime_type.to_owned()),
-            })
-        }
-    }
 }

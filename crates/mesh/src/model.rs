@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 
-use crate::{Mesh, MeshError};
+use crate::{ExtraAttributes, Mesh, MeshError, NormalMap, OcclusionMap, TextureTransform};
 
 /// What a file gives: geometry in world space (node transforms applied) with per-face material indices.
 ///
@@ -13,6 +13,8 @@ use crate::{Mesh, MeshError};
 pub struct Model {
     /// All geometry, in world space.
     pub mesh: Mesh,
+    /// Tangents and the second UV set of `mesh`'s vertices, where the file gives them.
+    pub extra_attributes: ExtraAttributes,
     /// The materials the faces refer to.
     pub materials: Vec<ModelMaterial>,
     /// Perspective cameras found in the file.
@@ -41,6 +43,9 @@ impl Default for LoadOptions {
 
 /// A material as the file format describes it, for the scene crate to map.
 #[derive(Clone, Debug, PartialEq)]
+// A model has a handful of materials, each built once: the size of the glTF variant costs
+// nothing worth a box (and a box would change every match on it).
+#[allow(clippy::large_enum_variant)]
 pub enum ModelMaterial {
     /// From an OBJ's MTL library.
     Mtl(MtlMaterial),
@@ -91,6 +96,13 @@ pub struct GltfMaterial {
     pub emissive: [f32; 3],
     /// `emissiveTexture`: sRGB, multiplying `emissive`.
     pub emissive_texture: Option<TextureRef>,
+    /// `normalTexture` with its `scale`.
+    pub normal_texture: Option<NormalMap>,
+    /// `occlusionTexture` with its `strength`.
+    pub occlusion_texture: Option<OcclusionMap>,
+    /// KHR_materials_unlit: the colour is `baseColor` (times texture and vertex colour), no
+    /// lighting.
+    pub unlit: bool,
     /// `alphaMode`.
     pub alpha_mode: AlphaMode,
     /// `alphaCutoff` (0.5 unless given).
@@ -111,6 +123,9 @@ impl Default for GltfMaterial {
             metallic_roughness_texture: None,
             emissive: [0.0; 3],
             emissive_texture: None,
+            normal_texture: None,
+            occlusion_texture: None,
+            unlit: false,
             alpha_mode: AlphaMode::Opaque,
             alpha_cutoff: 0.5,
             double_sided: false,
@@ -123,8 +138,11 @@ impl Default for GltfMaterial {
 pub struct TextureRef {
     /// Where the pixels are.
     pub image: ImageSource,
-    /// Which `TEXCOORD_n` set (only set 0 is loaded into [`Mesh::uvs`]).
+    /// Which `TEXCOORD_n` set, after KHR_texture_transform's override (set 0 is
+    /// [`Mesh::uvs`], set 1 [`ExtraAttributes::uvs1`]).
     pub tex_coord: u32,
+    /// KHR_texture_transform, applied to the coordinates before sampling.
+    pub transform: Option<TextureTransform>,
     /// Wrapping along u.
     pub wrap_s: Wrap,
     /// Wrapping along v.

@@ -216,9 +216,8 @@ pub fn load_obj(path: &Path, options: &LoadOptions) -> Result<Model, MeshError> 
     Ok(Model {
         mesh,
         materials,
-        cameras: Vec::new(),
-        lights: Vec::new(),
         notes,
+        ..Model::default()
     })
 }
 

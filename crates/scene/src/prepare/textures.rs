@@ -138,6 +138,7 @@ impl TextureCache {
                                 m.map_kd.as_ref().map(|p| TextureRef {
                                     image: ImageSource::Path(p.clone()),
                                     tex_coord: 0,
+                                    transform: None,
                                     wrap_s: Wrap::Repeat,
                                     wrap_t: Wrap::Repeat,
                                 })
