@@ -14,6 +14,7 @@
 mod args;
 mod batch;
 mod error;
+mod extensions;
 mod interrupt;
 mod output;
 mod progress;
@@ -135,13 +136,18 @@ fn render(a: &RenderArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// `illum info`.
+/// `illum info`: what the prepared scene holds, after a glTF file's extensions (used, required,
+/// ignored). Nothing is printed when loading fails (the error names the file and place).
 fn info(a: &InfoArgs) -> Result<(), CliError> {
+    let extension_lines = extensions::is_gltf(&a.input)
+        .then(|| illum_mesh::gltf_extensions(&a.input).ok())
+        .flatten()
+        .map(|ext| extensions::extension_lines(&ext));
     let scene = load(&a.input, &a.model, &FrameArgs::default())?;
     let prepared = Prepared::new(&scene)?;
-    let info = prepared.info();
     println!("{}", a.input.display());
-    println!("{info}");
+    print!("{}", extension_lines.unwrap_or_default());
+    println!("{}", prepared.info());
     Ok(())
 }
 

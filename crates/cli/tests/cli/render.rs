@@ -285,6 +285,24 @@ fn info_lists_what_the_scene_holds() {
 }
 
 #[test]
+fn info_lists_a_gltf_files_extensions() {
+    let json = gltf().replace(
+        r#""asset": {"version": "2.0"},"#,
+        r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_materials_sheen", "KHR_texture_transform"],"#,
+    );
+    let dir = scratch(&[("quad.gltf", json.into_bytes())]);
+    let (stdout, _) = ok(dir.path(), &["info", "quad.gltf"]);
+    for expected in [
+        "extensions used: KHR_materials_sheen, KHR_texture_transform\n",
+        "extensions required: none\n",
+        "extensions ignored: KHR_materials_sheen\n",
+        "triangles: 2",
+    ] {
+        assert!(stdout.contains(expected), "no {expected:?} in:\n{stdout}");
+    }
+}
+
+#[test]
 fn bench_prints_exactly_one_line() {
     let dir = scratch(&[("scene.toml", GOOD_SCENE.as_bytes().to_vec())]);
     let (stdout, stderr) = ok(
