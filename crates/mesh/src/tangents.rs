@@ -42,13 +42,20 @@ impl bevy_mikktspace::Geometry for Corners<'_> {
         face: usize,
         vert: usize,
     ) {
-        self.tangents[3 * face + vert] = tangent_space.map(|t| Vec4::from(t.tangent_encoded()));
+        // MikkTSpace's bitangent follows increasing v; glTF's, `cross(N, T) w`, points up the
+        // image, towards decreasing v (its normal maps have +Y up and UV (0, 0) at the top
+        // left): the handedness is negated, as three.js does for glTF (`negateSign`).
+        self.tangents[3 * face + vert] = tangent_space.map(|t| {
+            let [x, y, z, w] = t.tangent_encoded();
+            Vec4::new(x, y, z, -w)
+        });
     }
 }
 
 /// Gives `mesh` (triangles only, with normals) MikkTSpace tangents from its texture coordinate
 /// set `set` (0: [`Mesh::uvs`], 1: [`ExtraAttributes::uvs1`]), stored in
-/// [`ExtraAttributes::tangents`].
+/// [`ExtraAttributes::tangents`], in glTF's convention: `T` along increasing u, and
+/// `cross(N, T) w` along decreasing v (up the image), which is MikkTSpace's handedness negated.
 ///
 /// MikkTSpace gives a tangent per triangle corner; where the corners of one vertex get different
 /// tangents (UV seams, mirrored halves) the vertex is duplicated, with every other attribute

@@ -12,9 +12,9 @@ use illum_mesh::{
 };
 
 /// A unit cube with its own four vertices per face, `uv = (s, t)` over each face, and the
-/// tangents that parametrisation has: `T = dP/du`, `w` such that `cross(N, T) w = dP/dv`. Faces
-/// alternate `w = +1` and `w = -1` (v along `+-cross(N, U)`); corners counter-clockwise from
-/// outside.
+/// tangents glTF gives that parametrisation: `T = dP/du`, `w` such that `cross(N, T) w` is
+/// `-dP/dv` (up the image, v runs down it). Faces alternate the direction of v
+/// (`+-cross(N, U)`) and so `w = -1` and `w = +1`; corners counter-clockwise from outside.
 /// Positions, normals, UVs, tangents and triangle indices.
 type Cube = (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<Vec4>, Vec<u16>);
 
@@ -39,7 +39,7 @@ fn cube() -> Cube {
             p.push(0.5 * normal + (s - 0.5) * u_axis + (r - 0.5) * v_axis);
             n.push(normal);
             uv.push(Vec2::new(s, r));
-            t.push(u_axis.extend(w));
+            t.push(u_axis.extend(-w));
         }
         // (U, V, N) is right-handed for w = +1: corners 0, 1, 2, 3 run counter-clockwise.
         let quad: [u16; 6] = if w > 0.0 {
@@ -84,7 +84,8 @@ fn mikktspace_gives_a_cube_its_analytic_tangents() {
 #[test]
 fn mikktspace_splits_a_mirrored_seam() {
     // Two quads in z = 0 sharing the edge x = 0; u = |x| mirrors the right half onto the left.
-    // Left: dP/du = -X, dP/dv = -Y (v = 1 - y): w = +1. Right: T = +X, w = -1.
+    // v = 1 - y, so up the image is +Y. Left: T = dP/du = -X, cross(Z, -X) = -Y: w = -1.
+    // Right: T = +X, cross(Z, X) = +Y: w = +1.
     let p = [
         (-1.0, 0.0),
         (0.0, 0.0),
@@ -107,9 +108,9 @@ fn mikktspace_splits_a_mirrored_seam() {
     assert_eq!(t.len(), 8);
     for (f, face) in mesh.faces().enumerate() {
         let want = if f < 2 {
-            Vec4::new(-1.0, 0.0, 0.0, 1.0)
+            Vec4::new(-1.0, 0.0, 0.0, -1.0)
         } else {
-            Vec4::new(1.0, 0.0, 0.0, -1.0)
+            Vec4::new(1.0, 0.0, 0.0, 1.0)
         };
         for &v in face {
             assert!(
