@@ -45,10 +45,13 @@ impl bevy_mikktspace::Geometry for Corners<'_> {
         // MikkTSpace's bitangent follows increasing v; glTF's, `cross(N, T) w`, points up the
         // image, towards decreasing v (its normal maps have +Y up and UV (0, 0) at the top
         // left): the handedness is negated, as three.js does for glTF (`negateSign`).
-        self.tangents[3 * face + vert] = tangent_space.map(|t| {
-            let [x, y, z, w] = t.tangent_encoded();
-            Vec4::new(x, y, z, -w)
-        });
+        // A zero tangent (a corner whose UVs are degenerate) counts as none.
+        self.tangents[3 * face + vert] = tangent_space
+            .map(|t| {
+                let [x, y, z, w] = t.tangent_encoded();
+                Vec4::new(x, y, z, -w)
+            })
+            .filter(|t| t.truncate().length_squared() > 1e-12);
     }
 }
 
@@ -61,8 +64,8 @@ impl bevy_mikktspace::Geometry for Corners<'_> {
 /// tangents (UV seams, mirrored halves) the vertex is duplicated, with every other attribute
 /// copied, and the later corners refer to the copy. Vertices whose corners agree keep their
 /// index, so a mesh without such splits keeps its vertices and faces as they were. A corner
-/// MikkTSpace leaves without a tangent (a degenerate triangle without neighbours) gets a unit
-/// vector perpendicular to its normal, handedness +1.
+/// MikkTSpace leaves without a tangent, or with a zero one (degenerate UVs without neighbours),
+/// gets a unit vector perpendicular to its normal, handedness +1.
 ///
 /// Returns `false`, changing nothing, where the mesh has no such UV set or no normals, or a face
 /// is not a triangle.
