@@ -350,7 +350,7 @@ pub(crate) fn polygon_into_tile(
 /// Adds `n` covered samples to one of pass 1's path counts ([`PathCounts`]), only with the
 /// `testing` feature: summing them for every entry cost 2 % of the 1M-triangle Phong frame's
 /// instructions (callgrind), so a build without the feature leaves pass 1's counts at 0.
-#[inline(always)]
+#[inline]
 fn tally(count: &mut usize, n: usize) {
     if cfg!(feature = "testing") {
         *count += n;
