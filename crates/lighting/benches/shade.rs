@@ -16,6 +16,7 @@ fn shade(c: &mut Criterion) {
             ambient: Vec3::splat(0.3),
             lights: vec![Light::point(Vec3::new(5.0, 5.0, 5.0), Vec3::ONE)],
             specular,
+            environment: None,
         };
         let normals: Vec<Vec3> = (0..1024)
             .map(|i| {

@@ -30,7 +30,7 @@
 use glam::Vec3;
 
 use crate::power::{normal_from, squaring_exponent};
-use crate::{Light, Lighting, Material, SpecularModel};
+use crate::{Environment, Light, Lighting, Material, SpecularModel};
 
 /// Points per batch.
 pub const LANES: usize = 8;
@@ -901,6 +901,23 @@ impl Lighting {
     /// are returned as they come; the caller decides what to draw.
     #[must_use]
     pub fn shade_batch(&self, material: &Material, points: &PointBatch, eye: Vec3) -> [Lanes; 3] {
+        let mut out = self.shade_batch_local(material, points, eye);
+        if let Some(environment) = &self.environment {
+            add_environment(
+                environment,
+                self.specular,
+                |_| *material,
+                points,
+                eye,
+                &mut out,
+            );
+        }
+        out
+    }
+
+    /// [`Lighting::shade_batch`] without the environment.
+    #[inline]
+    fn shade_batch_local(&self, material: &Material, points: &PointBatch, eye: Vec3) -> [Lanes; 3] {
         #[cfg(target_arch = "x86_64")]
         if avx::available() {
             return avx::shade(self, material, points, eye);
@@ -942,6 +959,24 @@ impl Lighting {
         out: &mut [[Lanes; 3]],
     ) {
         assert!(out.len() >= items.len(), "fewer outputs than batches");
+        self.shade_batches_local(eye, items, &batch, out);
+        if let Some(environment) = &self.environment {
+            for (item, o) in items.iter().zip(out.iter_mut()) {
+                let (material, points) = batch(item);
+                add_environment(environment, self.specular, |_| *material, points, eye, o);
+            }
+        }
+    }
+
+    /// [`Lighting::shade_batches`] without the environment.
+    #[inline]
+    fn shade_batches_local<'a, T>(
+        &self,
+        eye: Vec3,
+        items: &'a [T],
+        batch: &impl Fn(&'a T) -> (&'a Material, &'a PointBatch),
+        out: &mut [[Lanes; 3]],
+    ) {
         #[cfg(target_arch = "x86_64")]
         if avx::available() {
             return avx::shade_many(self, eye, items, batch, out);
@@ -979,11 +1014,21 @@ impl Lighting {
         points: &PointBatch,
         eye: Vec3,
     ) -> [Lanes; 3] {
-        #[cfg(target_arch = "x86_64")]
-        if avx::available() {
-            return avx::shade(self, materials, points, eye);
+        let mut out = {
+            #[cfg(target_arch = "x86_64")]
+            if avx::available() {
+                avx::shade(self, materials, points, eye)
+            } else {
+                shade_lanes::<sse::F8, _>(self, materials, points, eye)
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            shade_lanes::<sse::F8, _>(self, materials, points, eye)
+        };
+        if let Some(environment) = &self.environment {
+            let lane = |i: usize| lane_material(materials, i);
+            add_environment(environment, self.specular, lane, points, eye, &mut out);
         }
-        shade_lanes::<sse::F8, _>(self, materials, points, eye)
+        out
     }
 
     /// [`Lighting::shade_batch_each`] in SSE registers whatever the CPU. A test hook (feature
@@ -996,7 +1041,12 @@ impl Lighting {
         points: &PointBatch,
         eye: Vec3,
     ) -> [Lanes; 3] {
-        shade_lanes::<sse::F8, _>(self, materials, points, eye)
+        let mut out = shade_lanes::<sse::F8, _>(self, materials, points, eye);
+        if let Some(environment) = &self.environment {
+            let lane = |i: usize| lane_material(materials, i);
+            add_environment(environment, self.specular, lane, points, eye, &mut out);
+        }
+        out
     }
 
     /// [`Lighting::shade_batch`] in SSE registers whatever the CPU. A test hook (feature
@@ -1009,6 +1059,61 @@ impl Lighting {
         points: &PointBatch,
         eye: Vec3,
     ) -> [Lanes; 3] {
-        shade_lanes::<sse::F8, _>(self, material, points, eye)
+        let mut out = shade_lanes::<sse::F8, _>(self, material, points, eye);
+        if let Some(environment) = &self.environment {
+            add_environment(
+                environment,
+                self.specular,
+                |_| *material,
+                points,
+                eye,
+                &mut out,
+            );
+        }
+        out
+    }
+}
+
+/// Material `i` of a [`MaterialBatch`].
+#[inline]
+fn lane_material(materials: &MaterialBatch, i: usize) -> Material {
+    let at = |k: &[Lanes; 3]| Vec3::new(k[0][i], k[1][i], k[2][i]);
+    Material::new(
+        at(&materials.ka),
+        at(&materials.kd),
+        at(&materials.ks),
+        materials.n[i],
+    )
+}
+
+/// `I += Ka t E(N) / pi + Ks S_n(R)` in every lane, as [`Lighting::shade`] adds the environment
+/// (last, with `N = normalize_or_zero(n)`, `V = normalize_or_zero(eye - p)` and `Ka` tinted),
+/// lane by lane in scalar code: the map lookups do not vectorise, and the lanes without an
+/// environment never come here.
+#[inline(never)]
+fn add_environment(
+    environment: &Environment,
+    model: SpecularModel,
+    material: impl Fn(usize) -> Material,
+    points: &PointBatch,
+    eye: Vec3,
+    out: &mut [Lanes; 3],
+) {
+    for i in 0..LANES {
+        let p = PointBatch::lane(&points.p, i);
+        let n = PointBatch::lane(&points.n, i).normalize_or_zero();
+        let t = PointBatch::lane(&points.tint, i);
+        let m = material(i);
+        let tinted = Material {
+            ka: m.ka * t,
+            kd: m.kd * t,
+            ..m
+        };
+        let v = (eye - p).normalize_or_zero();
+        let (diffuse, reflected) = environment.terms(&tinted, n, v, model);
+        let add = diffuse + reflected;
+        for (o, a) in out.iter_mut().zip(add.to_array()) {
+            o[i] += a;
+        }
     }
 }

@@ -31,4 +31,30 @@ pub enum LightingError {
         /// The offending value.
         value: f32,
     },
+    /// A radiance map with a side of 0 or above the limit.
+    #[error("radiance map size {width}x{height} is empty or exceeds {max} per side", max = crate::environment::MAX_MAP_SIDE)]
+    MapSize {
+        /// Width in texels.
+        width: u32,
+        /// Height in texels.
+        height: u32,
+    },
+    /// A radiance map whose texel count is not its width times its height.
+    #[error("radiance map has {found} texels where its size needs {expected}")]
+    MapTexels {
+        /// `width * height`.
+        expected: usize,
+        /// The texels given.
+        found: usize,
+    },
+    /// A texel that is NaN, infinite or negative.
+    #[error("radiance map texel ({x}, {y}) is not a finite non-negative radiance ({value:?})")]
+    MapTexel {
+        /// Column.
+        x: u32,
+        /// Row, from the top.
+        y: u32,
+        /// The texel.
+        value: [f32; 3],
+    },
 }

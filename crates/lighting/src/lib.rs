@@ -26,10 +26,14 @@
 //!
 //! [`Lighting::shade_batch`] evaluates the same model at eight points at once (structure of
 //! arrays), for renderers that shade many points.
+//!
+//! [`environment`] generalises model 1's uniform `Ia` to a radiance map: with
+//! [`Lighting::environment`] set, every evaluation adds `Ka E(N) / pi + Ks S_n(R)`.
 
 use glam::Vec3;
 
 mod batch;
+pub mod environment;
 mod error;
 mod light;
 mod material;
@@ -41,6 +45,7 @@ pub mod spectrum;
 #[cfg(feature = "testing")]
 pub use batch::pow_lanes;
 pub use batch::{LANES, Lanes, MaterialBatch, PointBatch};
+pub use environment::{Environment, RadianceMap};
 pub use error::LightingError;
 pub use light::{Attenuation, Incidence, Light};
 pub use material::Material;

@@ -1,6 +1,8 @@
+use std::sync::Arc;
+
 use glam::Vec3;
 
-use crate::{Incidence, Light, LightingError, Material, check_non_negative};
+use crate::{Environment, Incidence, Light, LightingError, Material, check_non_negative};
 
 /// Which specular term model 3 uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -15,12 +17,14 @@ pub enum SpecularModel {
 /// The three terms of the model at one point, kept apart so a figure can show each.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Terms {
-    /// `Ka Ia`.
+    /// `Ka Ia`, plus `Ka E(N) / pi` with an environment.
     pub ambient: Vec3,
     /// `sum_l att_l spot_l Il Kd max(N.L, 0)`.
     pub diffuse: Vec3,
     /// `sum_l att_l spot_l Il Ks spec`.
     pub specular: Vec3,
+    /// `Ks S_n(R)`: the environment seen in the specular lobe (0 without one).
+    pub reflected: Vec3,
 }
 
 impl Terms {
@@ -28,12 +32,12 @@ impl Terms {
     #[inline]
     #[must_use]
     pub fn total(&self) -> Vec3 {
-        self.ambient + self.diffuse + self.specular
+        self.ambient + self.diffuse + self.specular + self.reflected
     }
 }
 
 /// Everything the model needs besides the material and the geometry of one point: the ambient
-/// intensity `Ia`, the lights, and the specular model.
+/// intensity `Ia`, the lights, the specular model and an optional environment.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Lighting {
     /// The ambient intensity `Ia`, per channel.
@@ -42,15 +46,19 @@ pub struct Lighting {
     pub lights: Vec<Light>,
     /// Phong's `(R.V)^n` or Blinn's `(N.H)^n`.
     pub specular: SpecularModel,
+    /// Light from a radiance map, added to the model as `Ka E(N) / pi + Ks S_n(R)` (see
+    /// [`crate::environment`]); `None` leaves every result as the lecture's model gives it.
+    pub environment: Option<Arc<Environment>>,
 }
 
 impl Lighting {
     /// The illumination model 4 with several lights, per RGB channel:
     ///
-    /// `I = Ka Ia + sum_l att_l spot_l Il (Kd max(N.L, 0) + Ks spec)`
+    /// `I = Ka Ia + sum_l att_l spot_l Il (Kd max(N.L, 0) + Ks spec) [+ Ka E(N) / pi + Ks S_n(R)]`
     ///
     /// at world position `p` with unit normal `n`, seen from `eye` (so `V = normalize(eye - p)`).
-    /// `spec` is [`phong_specular`] or [`blinn_specular`], zero where `N.L <= 0`.
+    /// `spec` is [`phong_specular`] or [`blinn_specular`], zero where `N.L <= 0`; the bracket is
+    /// the environment's light ([`Environment::terms`]), added last, where there is one.
     ///
     /// Nothing is clamped: a channel may exceed 1.
     #[inline]
@@ -73,6 +81,11 @@ impl Lighting {
                 terms.diffuse += diffuse;
                 terms.specular += specular;
             }
+        }
+        if let Some(environment) = &self.environment {
+            let (diffuse, reflected) = environment.terms(material, n, v, self.specular);
+            terms.ambient += diffuse;
+            terms.reflected = reflected;
         }
         terms
     }
@@ -98,6 +111,10 @@ impl Lighting {
                 let (diffuse, specular) = self.reflected(material, n, v, &incidence);
                 intensity += diffuse + specular;
             }
+        }
+        if let Some(environment) = &self.environment {
+            let (diffuse, reflected) = environment.terms(material, n, v, self.specular);
+            intensity += diffuse + reflected;
         }
         intensity
     }

@@ -48,6 +48,7 @@ proptest! {
                 Light::spot(Vec3::new(0.0, 0.0, 4.0), Vec3::NEG_Z, Vec3::ONE, 60.0 * light.4, if mat.4 { 3.0 } else { 3.5 }),
             ],
             specular: if blinn { SpecularModel::Blinn } else { SpecularModel::Phong },
+            environment: None,
         };
         let m = Material::new(Vec3::new(mat.0, mat.1, 0.5), Vec3::splat(mat.1), Vec3::splat(mat.2), n);
         let mut batch = PointBatch::default();
@@ -150,6 +151,7 @@ fn head_on_lane_sums_the_three_terms() {
         ambient: Vec3::splat(0.5),
         lights: vec![Light::point(Vec3::new(0.0, 0.0, 5.0), Vec3::ONE)],
         specular: SpecularModel::Blinn,
+        environment: None,
     };
     let m = Material::grey(0.4, 0.3, 0.2, 40.0);
     let mut batch = PointBatch::default();
@@ -184,6 +186,7 @@ fn three_lights(light: (Vec3, Vec3, f32, f32), spot: f32, blinn: bool) -> Lighti
         } else {
             SpecularModel::Phong
         },
+        environment: None,
     }
 }
 
@@ -285,6 +288,7 @@ fn one_material_in_every_lane_is_the_uniform_batch() {
         ambient: Vec3::splat(0.25),
         lights: vec![Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::ONE)],
         specular: SpecularModel::Blinn,
+        environment: None,
     };
     let m = Material::new(
         Vec3::splat(0.6),

@@ -18,6 +18,7 @@ fn lighting(lights: Vec<Light>) -> Lighting {
         ambient: Vec3::splat(0.3),
         lights,
         specular: SpecularModel::Phong,
+        environment: None,
     }
 }
 
@@ -128,6 +129,7 @@ fn head_on_point_sums_the_three_terms() {
             ambient: Vec3::splat(0.3),
             lights: vec![Light::point(eye, il)],
             specular,
+            environment: None,
         };
         let i = l.shade(&m, Vec3::ZERO, Vec3::Y, eye);
         let expected = 0.6 * 0.3 + il * Vec3::new(0.3, 0.2, 0.1) + il * 0.2;
@@ -376,6 +378,7 @@ proptest! {
                 Light::spot(light_pos, dir, il, cutoff, exponent).with_attenuation(att),
             ],
             specular: if blinn { SpecularModel::Blinn } else { SpecularModel::Phong },
+            environment: None,
         };
         let m = Material::new(ka, kd, ks, n);
         prop_assert!(lighting.validate().is_ok());
