@@ -114,4 +114,32 @@ pub enum ImageError {
         /// The format whose decoder failed.
         format: Format,
     },
+    /// An image file that holds no pixels (0 x 0, or a side of 0).
+    #[error("{}: the image is empty ({width}x{height})", path.display())]
+    Empty {
+        /// The file being read.
+        path: PathBuf,
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+    },
+    /// A pixel of a radiance image that is NaN, infinite or negative.
+    #[error("{}: pixel ({x}, {y}) is not a finite non-negative radiance ({value:?})", path.display())]
+    BadTexel {
+        /// The file being read.
+        path: PathBuf,
+        /// Column.
+        x: u32,
+        /// Row, from the top.
+        y: u32,
+        /// Its RGB.
+        value: [f32; 3],
+    },
+    /// An environment map whose extension names no format read for it (`.hdr`, `.exr`).
+    #[error("{}: unknown environment map format (expected extension .hdr or .exr)", path.display())]
+    UnknownRadianceFormat {
+        /// The offending path.
+        path: PathBuf,
+    },
 }

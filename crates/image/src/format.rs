@@ -15,6 +15,8 @@ pub enum Format {
     Jpeg,
     /// OpenEXR, linear float.
     Exr,
+    /// Radiance HDR (RGBE), linear float; read only (environment maps).
+    Hdr,
 }
 
 impl Format {
@@ -40,6 +42,7 @@ impl fmt::Display for Format {
             Format::Png => "PNG",
             Format::Jpeg => "JPEG",
             Format::Exr => "OpenEXR",
+            Format::Hdr => "Radiance HDR",
         })
     }
 }
@@ -70,6 +73,10 @@ pub fn write_image(path: &Path, image: &Image, options: &OutputOptions) -> Resul
         Format::Png => write_png(path, image, &options.display),
         Format::Jpeg => write_jpeg(path, image, &options.display, options.jpeg_quality),
         Format::Exr => write_exr(path, image, options.exr),
+        // `from_path` names only the formats written; HDR is read alone.
+        Format::Hdr => Err(ImageError::UnknownFormat {
+            path: path.to_path_buf(),
+        }),
     }
 }
 

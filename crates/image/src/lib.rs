@@ -10,10 +10,12 @@
 //!   channel, scan lines or tiles, any compression the `exr` crate supports.
 //! - PNG and JPEG ([`write_png`], [`write_jpeg`], [`read_ldr`]; [`read_rgba8`] keeps the stored
 //!   bytes, for textures): through a [`Display`] transform, i.e.
-//!   exposure `x 2^stops`, a [`ToneMap`] (clamp, Reinhard, ACES fit), the sRGB transfer function and
+//!   exposure `x 2^stops`, a [`ToneMap`] (clamp, Reinhard, ACES fits, Khronos PBR Neutral), the sRGB transfer function and
 //!   8-bit rounding, so linear 0.5 becomes 188. NaN displays as 0 and +inf as 1.
 //! - Every writer goes through [`write_atomic`]: a temporary file in the same folder, fsync, rename,
 //!   so a failure never leaves a truncated image (or destroys the previous one).
+//! - Radiance maps ([`read_radiance`]): Radiance HDR (`.hdr`, RGBE, through the `image` crate's
+//!   decoder, [`read_hdr`]) or OpenEXR, as linear float images with every pixel checked.
 //! - [`diff`]: max, mean and 99th-percentile absolute error, RMSE, PSNR and a coverage mismatch count.
 //!
 //! Errors are one typed [`ImageError`] that names the file; decoders never panic on corrupt input.
@@ -60,6 +62,7 @@ mod error;
 mod exr_io;
 mod fast_png;
 mod format;
+mod hdr;
 mod ldr;
 mod tone;
 
@@ -70,11 +73,15 @@ pub use error::ImageError;
 pub use exr_io::{ExrPrecision, decode_exr, encode_exr, read_exr, write_exr};
 pub use fast_png::encode_png_fast;
 pub use format::{Format, OutputOptions, write_image};
+pub use hdr::{check_radiance, decode_hdr, read_hdr, read_radiance};
 pub use ldr::{
     Rgba8, decode_ldr, decode_rgba8, encode_jpeg, encode_png, read_ldr, read_rgba8, write_jpeg,
     write_png,
 };
-pub use tone::{Display, ToneMap, linear_to_srgb8, srgb_decode, srgb_encode, to_rgba8, tone_map};
+pub use tone::{
+    Display, ToneMap, aces_hill, linear_to_srgb8, pbr_neutral, srgb_decode, srgb_encode, to_rgba8,
+    tone_map, tone_map_rgb,
+};
 
 /// Largest width or height of an image read from a file (the scene format's limit per side).
 pub const MAX_SIDE: u32 = 32_768;

@@ -18,6 +18,12 @@ pub enum ToneMap {
     /// Narkowicz 2015, the fitted ACES filmic curve
     /// `x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14)`, clamped to [0, 1].
     Aces,
+    /// Khronos PBR Neutral (KhronosGroup/ToneMapping, `PBR_Neutral/pbrNeutral.glsl`): on the RGB
+    /// triple, see [`pbr_neutral`].
+    PbrNeutral,
+    /// Stephen Hill's fit of the ACES RRT and sRGB ODT, as the Khronos glTF sample viewer has it
+    /// (`toneMapACES_Hill`): on the RGB triple, see [`aces_hill`].
+    AcesHill,
 }
 
 /// How linear values become display values: exposure (stops, 2^exposure), tone map, sRGB, 8 bits.
@@ -133,12 +139,14 @@ pub fn linear_to_srgb8(linear: f32) -> u8 {
 ///   by 0.6; set [`Display::exposure`] to `log2(0.6)` to match the ACES reference.
 ///
 /// NaN gives 0 (`f32::max` ignores NaN). Rational maps are evaluated in `f64` so that rounding cannot
-/// break monotonicity.
+/// break monotonicity. The maps on the RGB triple ([`ToneMap::PbrNeutral`], [`ToneMap::AcesHill`])
+/// give here their value for the grey `(x, x, x)`; [`tone_map_rgb`] applies them to colours.
 #[inline]
 #[must_use]
 pub fn tone_map(value: f32, map: ToneMap) -> f32 {
     let x = value.max(0.0);
     match map {
+        ToneMap::PbrNeutral | ToneMap::AcesHill => tone_map_rgb([x; 3], map)[0],
         ToneMap::Clamp => x.min(1.0),
         ToneMap::Reinhard => {
             if x == f32::INFINITY {
@@ -155,6 +163,80 @@ pub fn tone_map(value: f32, map: ToneMap) -> f32 {
     }
 }
 
+/// The tone map `map` applied to a linear RGB colour; every channel of the result is in [0, 1].
+///
+/// The per-channel maps apply [`tone_map`] to each channel. [`pbr_neutral`] and [`aces_hill`]
+/// take the triple, after replacing NaN and negative channels by 0 and capping them at 65504
+/// (the largest half float: both maps are already at 1 there, and `inf` would give NaN).
+#[inline]
+#[must_use]
+pub fn tone_map_rgb(rgb: [f32; 3], map: ToneMap) -> [f32; 3] {
+    // Not clamp: NaN must become 0 (`f32::max` ignores NaN).
+    #[allow(clippy::manual_clamp)]
+    let clean = |v: f32| v.max(0.0).min(65_504.0);
+    match map {
+        ToneMap::PbrNeutral => pbr_neutral(rgb.map(clean)).map(|v| v.clamp(0.0, 1.0)),
+        ToneMap::AcesHill => aces_hill(rgb.map(clean)),
+        _ => rgb.map(|v| tone_map(v, map)),
+    }
+}
+
+/// Khronos PBR Neutral, as `PBR_Neutral/pbrNeutral.glsl` of KhronosGroup/ToneMapping, in `f32`
+/// (for non-negative linear Rec. 709 input):
+///
+/// ```text
+/// x = min(r, g, b);  offset = x < 0.08 ? x - 6.25 x^2 : 0.04;  c = c - offset
+/// peak = max(c);     if peak < 0.76: return c
+/// d = 1 - 0.76;      newPeak = 1 - d^2 / (peak + d - 0.76);  c = c newPeak / peak
+/// g = 1 - 1 / (0.15 (peak - newPeak) + 1);  return mix(c, newPeak (1, 1, 1), g)
+/// ```
+#[must_use]
+pub fn pbr_neutral(rgb: [f32; 3]) -> [f32; 3] {
+    const START_COMPRESSION: f32 = 0.8 - 0.04;
+    const DESATURATION: f32 = 0.15;
+    let x = rgb[0].min(rgb[1].min(rgb[2]));
+    let offset = if x < 0.08 { x - 6.25 * x * x } else { 0.04 };
+    let c = rgb.map(|v| v - offset);
+    let peak = c[0].max(c[1].max(c[2]));
+    if peak < START_COMPRESSION {
+        return c;
+    }
+    let d = 1.0 - START_COMPRESSION;
+    let new_peak = 1.0 - d * d / (peak + d - START_COMPRESSION);
+    let c = c.map(|v| v * (new_peak / peak));
+    let g = 1.0 - 1.0 / (DESATURATION * (peak - new_peak) + 1.0);
+    // GLSL's mix(a, b, t) = a * (1 - t) + b * t.
+    c.map(|v| v * (1.0 - g) + new_peak * g)
+}
+
+/// Stephen Hill's ACES fit, as `toneMapACES_Hill` of the Khronos glTF sample viewer: the input
+/// matrix (sRGB to XYZ to D60 to AP1 with the RRT's saturation), the fitted RRT and ODT
+/// `(c (c + 0.0245786) - 0.000090537) / (c (0.983729 c + 0.4329510) + 0.238081)` per channel,
+/// the output matrix (the ODT's saturation, AP1 to XYZ to D65 to sRGB), clamped to [0, 1].
+/// (The viewer's optional exposure boost, a division by 0.6 first, is not part of it: use
+/// [`Display::exposure`].)
+#[must_use]
+pub fn aces_hill(rgb: [f32; 3]) -> [f32; 3] {
+    const INPUT: [[f32; 3]; 3] = [
+        [0.597_19, 0.354_58, 0.048_23],
+        [0.076_00, 0.908_34, 0.015_66],
+        [0.028_40, 0.133_83, 0.837_77],
+    ];
+    const OUTPUT: [[f32; 3]; 3] = [
+        [1.604_75, -0.531_08, -0.073_67],
+        [-0.102_08, 1.108_13, -0.006_05],
+        [-0.003_27, -0.072_76, 1.076_02],
+    ];
+    let mul =
+        |m: &[[f32; 3]; 3], v: [f32; 3]| m.map(|row| row[0] * v[0] + row[1] * v[1] + row[2] * v[2]);
+    let fit = |c: f32| {
+        let a = c * (c + 0.024_578_6) - 0.000_090_537;
+        let b = c * (0.983_729 * c + 0.432_951) + 0.238_081;
+        a / b
+    };
+    mul(&OUTPUT, mul(&INPUT, rgb).map(fit)).map(|v| v.clamp(0.0, 1.0))
+}
+
 /// Linear coverage to 8 bits: `round(255 min(max(a, 0), 1))`, NaN gives 0.
 #[inline]
 fn alpha8(a: f32) -> u8 {
@@ -169,11 +251,17 @@ pub(crate) fn to_8bit(image: &Image, display: Display, channels: usize) -> Vec<u
     let map = display.tone_map;
     let q = &*QUANTISER;
     let channel = |v: f32| q.code(tone_map(v * scale, map));
+    let joint = matches!(map, ToneMap::PbrNeutral | ToneMap::AcesHill);
     let mut out = vec![0u8; image.pixels().len() * channels];
     for (dst, px) in out.chunks_exact_mut(channels).zip(image.pixels()) {
-        dst[0] = channel(px[0]);
-        dst[1] = channel(px[1]);
-        dst[2] = channel(px[2]);
+        if joint {
+            let rgb = tone_map_rgb([px[0] * scale, px[1] * scale, px[2] * scale], map);
+            dst[..3].copy_from_slice(&rgb.map(|v| q.code(v)));
+        } else {
+            dst[0] = channel(px[0]);
+            dst[1] = channel(px[1]);
+            dst[2] = channel(px[2]);
+        }
         if channels == 4 {
             dst[3] = if display.alpha { alpha8(px[3]) } else { 255 };
         }
@@ -276,6 +364,51 @@ mod tests {
             assert_eq!(tone_map(f32::NEG_INFINITY, map), 0.0, "{map:?}");
             assert_eq!(tone_map(f32::MAX, map), 1.0, "{map:?}");
         }
+    }
+
+    #[test]
+    fn pbr_neutral_known_values() {
+        // Below the compression: only the offset. Grey 0.5: 0.5 - 0.04.
+        assert_eq!(pbr_neutral([0.5; 3]), [0.5f32 - 0.04; 3]);
+        // min 0.05 < 0.08: offset 0.05 - 6.25 * 0.05^2 = 0.034375.
+        let c = pbr_neutral([0.05, 0.2, 0.3]);
+        for (got, want) in c.iter().zip([0.015_625, 0.165_625, 0.265_625]) {
+            assert!((got - want).abs() < 1e-6, "{c:?}");
+        }
+        // (2, 1, 0.5): offset 0.04, peak 1.96, newPeak = 1 - 0.24^2 / 1.44 = 0.96,
+        // c = (1.96, 0.96, 0.46) * 0.96 / 1.96, g = 1 - 1 / 1.15, mix towards 0.96.
+        let g = 1.0 - 1.0 / 1.15;
+        let want = [1.96f64, 0.96, 0.46].map(|v| v * 0.96 / 1.96 * (1.0 - g) + 0.96 * g);
+        let c = pbr_neutral([2.0, 1.0, 0.5]);
+        for (got, want) in c.iter().zip(want) {
+            assert!((f64::from(*got) - want).abs() < 1e-6, "{c:?} {want:?}");
+        }
+        assert!((want[0] - 0.96).abs() < 1e-12);
+        assert!((want[1] - 0.534_090).abs() < 1e-6, "{want:?}");
+        // Through the display transform, NaN and inf stay in range.
+        let bad = tone_map_rgb([f32::NAN, f32::INFINITY, -1.0], ToneMap::PbrNeutral);
+        assert!(bad.iter().all(|v| (0.0..=1.0).contains(v)), "{bad:?}");
+        assert!(tone_map_rgb([f32::INFINITY; 3], ToneMap::PbrNeutral)[0] > 0.999);
+    }
+
+    #[test]
+    fn aces_hill_known_values() {
+        // The matrices' rows sum to 1 (to 1e-5), so a grey stays grey: at 1 the fit gives
+        // (1.0245786 - 0.000090537) / (0.983729 + 0.4329510 + 0.238081).
+        let fit1 = (1.024_578_6 - 0.000_090_537) / (0.983_729 + 0.432_951 + 0.238_081);
+        for v in aces_hill([1.0; 3]) {
+            assert!((f64::from(v) - fit1).abs() < 2e-5, "{v} {fit1}");
+        }
+        // Pure red: M_in (1, 0, 0) = (0.59719, 0.076, 0.0284), the fit per channel, M_out.
+        let fit = |c: f64| {
+            (c * (c + 0.024_578_6) - 0.000_090_537) / (c * (0.983_729 * c + 0.432_951) + 0.238_081)
+        };
+        let a = [fit(0.597_19), fit(0.076), fit(0.028_4)];
+        let r = 1.604_75 * a[0] - 0.531_08 * a[1] - 0.073_67 * a[2];
+        let got = aces_hill([1.0, 0.0, 0.0]);
+        assert!((f64::from(got[0]) - r).abs() < 1e-5, "{got:?} {r}");
+        assert_eq!(aces_hill([0.0; 3]), [0.0; 3]); // fit(0) < 0, clamped
+        assert_eq!(aces_hill([1000.0; 3]).map(|v| v > 0.99), [true; 3]);
     }
 
     #[test]

@@ -179,22 +179,37 @@ pub fn texel_direction(i: u32, j: u32, width: u32, height: u32) -> Vec3 {
 }
 
 /// Bilinear interpolation of an equirectangular grid at `(u, v)` between texel centres,
-/// wrapping in `u` and clamped in `v`.
+/// wrapping in `u`; within half a row of a pole, between the first (or last) row and the
+/// pole's value, the mean of that row (the pole is one direction, whatever `u`).
 #[inline]
 pub(crate) fn bilinear(texels: &[Vec3], width: u32, height: u32, u: f32, v: f32) -> Vec3 {
     let (w, h) = (width as usize, height as usize);
     let x = u * width as f32 - 0.5;
-    let y = (v * height as f32 - 0.5).clamp(0.0, (h - 1) as f32);
-    let (x0, y0) = (x.floor(), y.floor());
-    let (fx, fy) = (x - x0, y - y0);
+    let y = v * height as f32 - 0.5;
+    let (x0, y0) = (x.floor(), y.floor().clamp(0.0, (h - 1) as f32));
+    let fx = x - x0;
     let i0 = (x0 as i64).rem_euclid(w as i64) as usize;
     let i1 = (i0 + 1) % w;
+    let along = |j: usize| {
+        let row = &texels[j * w..(j + 1) * w];
+        row[i0] + (row[i1] - row[i0]) * fx
+    };
+    let pole = |j: usize| texels[j * w..(j + 1) * w].iter().sum::<Vec3>() / w as f32;
+    if y < 0.0 {
+        // From the pole (y = -1/2) to row 0's centre (y = 0).
+        let t = (y + 0.5).max(0.0) * 2.0;
+        let p = pole(0);
+        return p + (along(0) - p) * t;
+    }
+    if y > (h - 1) as f32 {
+        let t = ((y - (h - 1) as f32) * 2.0).min(1.0);
+        let a = along(h - 1);
+        return a + (pole(h - 1) - a) * t;
+    }
     let j0 = y0 as usize;
     let j1 = (j0 + 1).min(h - 1);
-    let row0 = &texels[j0 * w..(j0 + 1) * w];
-    let row1 = &texels[j1 * w..(j1 + 1) * w];
-    let top = row0[i0] + (row0[i1] - row0[i0]) * fx;
-    let bottom = row1[i0] + (row1[i1] - row1[i0]) * fx;
+    let fy = y - y0;
+    let (top, bottom) = (along(j0), along(j1));
     top + (bottom - top) * fy
 }
 

@@ -182,15 +182,16 @@ impl Pyramid {
 }
 
 /// The level of exponent `n`: `2 pi / sigma` rows (two per lobe width `sigma = 1 / sqrt(n)`,
-/// rounded up to a power of two, 8 to the map's height), from the source copy with twice that;
+/// rounded up to a multiple of 8, 32 to the map's height), from the source copy with at least
+/// four texels per lobe width and 64 rows;
 /// where even the map itself has fewer than four texels per lobe width, its bilinear
 /// reconstruction (the lobe is then narrower than the map's detail).
 fn prefilter_level(pyramid: &Pyramid, n: f32, map_height: u32) -> Level {
     let sigma = if n < 1.0 { 1.0 } else { 1.0 / n.sqrt() };
     let rows = ((TAU / sigma).ceil() as u32)
-        .next_power_of_two()
-        .clamp(8, map_height.next_power_of_two().max(8));
-    let source = pyramid.with_rows(2 * rows);
+        .next_multiple_of(8)
+        .clamp(32, map_height.next_multiple_of(8).max(32));
+    let source = pyramid.with_rows((2.0 * TAU / sigma).max(64.0) as u32);
     // A lobe narrower than two of the map's own texels: the lobe over the map's bilinear
     // reconstruction is the reconstruction itself, to within a texel.
     let sharp = source.height < 2 * rows && TAU / sigma > 2.0 * source.height as f32;
@@ -268,19 +269,23 @@ fn convolve(source: &Source, r: Vec3, n: f32, cos_max: f32) -> Vec3 {
             }
         };
         let row_weight = source.row_weight[j];
-        let row = j * w;
+        let texels = &source.texels[j * w..(j + 1) * w];
+        let dirs = &source.dirs[j * w..(j + 1) * w];
         let mut row_sum = Vec3::ZERO;
         let mut row_w = 0.0f32;
-        for k in 0..count.min(w) {
-            let i = (start + k) % w;
-            let x = r.dot(source.dirs[row + i]);
-            if x > cos_max {
-                let mut p = if n == 0.0 { 1.0 } else { x };
-                for _ in 0..squarings {
-                    p *= p;
+        // The columns start..start + count, wrapped: at most two runs.
+        let end = start + count.min(w);
+        for range in [start..end.min(w), 0..end.saturating_sub(w)] {
+            for (l, d) in texels[range.clone()].iter().zip(&dirs[range]) {
+                let x = r.dot(*d);
+                if x > cos_max {
+                    let mut p = if n == 0.0 { 1.0 } else { x };
+                    for _ in 0..squarings {
+                        p *= p;
+                    }
+                    row_sum += *l * p;
+                    row_w += p;
                 }
-                row_sum += source.texels[row + i] * p;
-                row_w += p;
             }
         }
         sum += row_sum * row_weight;

@@ -1,6 +1,6 @@
 //! Irradiance from nine spherical-harmonic coefficients (Ramamoorthi and Hanrahan 2001).
 
-use std::f64::consts::PI;
+use std::f64::consts::{PI, TAU};
 
 use glam::{DVec3, Vec3};
 
@@ -28,22 +28,6 @@ pub fn sh9(d: Vec3) -> [f32; 9] {
     ]
 }
 
-/// [`sh9`] in `f64`, for the projection.
-fn sh9_f64(d: DVec3) -> [f64; 9] {
-    let DVec3 { x, y, z } = d;
-    [
-        0.282_094_791_773_878_1,
-        0.488_602_511_902_919_9 * y,
-        0.488_602_511_902_919_9 * z,
-        0.488_602_511_902_919_9 * x,
-        1.092_548_430_592_079 * x * y,
-        1.092_548_430_592_079 * y * z,
-        0.315_391_565_252_520_05 * (3.0 * z * z - 1.0),
-        1.092_548_430_592_079 * x * z,
-        0.546_274_215_296_039_5 * (x * x - y * y),
-    ]
-}
-
 /// The irradiance of a radiance map around any normal, from its projection on the nine
 /// spherical harmonics of bands 0 to 2.
 ///
@@ -59,34 +43,24 @@ pub struct Irradiance {
 }
 
 impl Irradiance {
-    /// The nine coefficients of `map` (in the map's frame), integrated over its texels in
-    /// `f64`: `L_lm = sum L_ij Y_lm(w_ij) dw_ij` with `dw_ij` proportional to `sin theta_j`,
-    /// scaled so that the texels' solid angles add up to `4 pi` exactly (then a uniform map
-    /// of radiance `L` gives `E = pi L` to rounding).
+    /// The nine coefficients of `map` (in the map's frame), `L_lm = sum_ij L_ij int Y_lm dw`,
+    /// each texel's integral of `Y_lm` over its `(theta, phi)` rectangle taken in closed form
+    /// in `f64` (the map read as constant over each texel): the solid angles add up to `4 pi`
+    /// and a uniform map has `L_lm = 0` for `l > 0`, so it gives `E = pi L` to rounding.
     #[must_use]
     pub fn project(map: &RadianceMap) -> Self {
         let (w, h) = (map.width(), map.height());
+        let columns: Vec<[f64; 6]> = (0..w).map(|i| column_integrals(i, w)).collect();
         let mut sum = [DVec3::ZERO; 9];
-        let mut total_weight = 0.0;
         for j in 0..h {
-            let theta = PI * (f64::from(j) + 0.5) / f64::from(h);
-            let (sin_t, cos_t) = theta.sin_cos();
-            let mut row = [DVec3::ZERO; 9];
-            for i in 0..w {
-                let phi = 2.0 * PI * ((f64::from(i) + 0.5) / f64::from(w) - 0.5);
-                let (sin_p, cos_p) = phi.sin_cos();
-                let d = DVec3::new(sin_t * sin_p, cos_t, -sin_t * cos_p);
-                let l = map.texel(i, j).as_dvec3();
-                for (r, y) in row.iter_mut().zip(sh9_f64(d)) {
-                    *r += l * y;
+            let t = row_integrals(j, h);
+            for (i, p) in columns.iter().enumerate() {
+                let l = map.texel(i as u32, j).as_dvec3();
+                for (s, y) in sum.iter_mut().zip(texel_integrals(&t, p)) {
+                    *s += l * y;
                 }
             }
-            for (s, r) in sum.iter_mut().zip(row) {
-                *s += r * sin_t;
-            }
-            total_weight += sin_t * f64::from(w);
         }
-        let dw = 4.0 * PI / total_weight;
         let band = [
             1.0,
             2.0 / 3.0,
@@ -99,7 +73,7 @@ impl Irradiance {
             0.25,
         ];
         Self {
-            scaled: std::array::from_fn(|k| (sum[k] * (dw * band[k])).as_vec3()),
+            scaled: std::array::from_fn(|k| (sum[k] * band[k]).as_vec3()),
         }
     }
 
@@ -139,5 +113,109 @@ impl Irradiance {
             0.25,
         ];
         std::array::from_fn(|k| self.scaled[k] / band[k])
+    }
+}
+
+/// The constants of [`sh9`] in `f64`: `Y00`, band 1, `xy yz xz`, `3z^2 - 1`, `x^2 - y^2`.
+const C: [f64; 5] = [
+    0.282_094_791_773_878_1,
+    0.488_602_511_902_919_9,
+    1.092_548_430_592_079,
+    0.315_391_565_252_520_05,
+    0.546_274_215_296_039_5,
+];
+
+/// The integrals over row `j` of `h` (`theta` from `theta_a` to `theta_b`, `mu = cos theta`) of
+/// `g(theta) sin theta d theta` for `g = 1, mu, sin, sin mu, sin^2, mu^2`.
+fn row_integrals(j: u32, h: u32) -> [f64; 6] {
+    let (ta, tb) = (
+        PI * f64::from(j) / f64::from(h),
+        PI * f64::from(j + 1) / f64::from(h),
+    );
+    let (ma, mb) = (ta.cos(), tb.cos());
+    let (sa, sb) = (ta.sin(), tb.sin());
+    [
+        ma - mb,
+        (ma * ma - mb * mb) / 2.0,
+        (tb - ta) / 2.0 - ((2.0 * tb).sin() - (2.0 * ta).sin()) / 4.0,
+        (sb.powi(3) - sa.powi(3)) / 3.0,
+        (ma - ma.powi(3) / 3.0) - (mb - mb.powi(3) / 3.0),
+        (ma.powi(3) - mb.powi(3)) / 3.0,
+    ]
+}
+
+/// The integrals over column `i` of `w` (`phi` from `phi_a` to `phi_b`) of
+/// `1, sin, cos, cos^2, sin^2, sin cos`.
+fn column_integrals(i: u32, w: u32) -> [f64; 6] {
+    let (pa, pb) = (
+        TAU * (f64::from(i) / f64::from(w) - 0.5),
+        TAU * (f64::from(i + 1) / f64::from(w) - 0.5),
+    );
+    [
+        pb - pa,
+        pa.cos() - pb.cos(),
+        pb.sin() - pa.sin(),
+        (pb - pa) / 2.0 + ((2.0 * pb).sin() - (2.0 * pa).sin()) / 4.0,
+        (pb - pa) / 2.0 - ((2.0 * pb).sin() - (2.0 * pa).sin()) / 4.0,
+        (pb.sin().powi(2) - pa.sin().powi(2)) / 2.0,
+    ]
+}
+
+/// `int Y_lm dw` over one texel from its row and column integrals, with
+/// `x = sin theta sin phi, y = cos theta, z = -sin theta cos phi`.
+fn texel_integrals(t: &[f64; 6], p: &[f64; 6]) -> [f64; 9] {
+    let [t0, t_mu, t_s, t_smu, t_s2, t_mu2] = *t;
+    let [p0, p_sin, p_cos, p_cos2, p_sin2, p_sincos] = *p;
+    [
+        C[0] * t0 * p0,
+        C[1] * t_mu * p0,
+        -C[1] * t_s * p_cos,
+        C[1] * t_s * p_sin,
+        C[2] * t_smu * p_sin,
+        -C[2] * t_smu * p_cos,
+        C[3] * (3.0 * t_s2 * p_cos2 - t0 * p0),
+        -C[2] * t_s2 * p_sincos,
+        C[4] * (t_s2 * p_sin2 - t_mu2 * p0),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `int Y_lm dw` by the midpoint rule on a fine grid over one texel.
+    fn numeric(i: u32, j: u32, w: u32, h: u32) -> [f64; 9] {
+        let k = 200;
+        let mut out = [0.0; 9];
+        for a in 0..k {
+            for b in 0..k {
+                let u = (f64::from(i) + (f64::from(a) + 0.5) / f64::from(k)) / f64::from(w);
+                let v = (f64::from(j) + (f64::from(b) + 0.5) / f64::from(k)) / f64::from(h);
+                let (theta, phi) = (PI * v, TAU * (u - 0.5));
+                let dw = (TAU / f64::from(w * k)) * (PI / f64::from(h * k)) * theta.sin();
+                let d = Vec3::new(
+                    (theta.sin() * phi.sin()) as f32,
+                    theta.cos() as f32,
+                    (-theta.sin() * phi.cos()) as f32,
+                );
+                for (o, y) in out.iter_mut().zip(sh9(d)) {
+                    *o += f64::from(y) * dw;
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn texel_integrals_match_numeric_integration() {
+        for (i, j, w, h) in [(0, 0, 8, 4), (3, 1, 8, 4), (5, 2, 16, 8), (11, 7, 16, 8)] {
+            let exact = texel_integrals(&row_integrals(j, h), &column_integrals(i, w));
+            for (e, n) in exact.iter().zip(numeric(i, j, w, h)) {
+                assert!(
+                    (e - n).abs() < 1e-6,
+                    "texel ({i}, {j}) of {w}x{h}: {e} vs {n}"
+                );
+            }
+        }
     }
 }
