@@ -88,7 +88,7 @@ fn render(a: &RenderArgs) -> Result<(), CliError> {
     // Bad output paths fail before any loading or rendering.
     let outputs = output::plan(&a.outputs)?;
     interrupt::install();
-    let options = OutputOptions {
+    let mut options = OutputOptions {
         display: Display {
             exposure: a.exposure,
             tone_map: match a.tone_map {
@@ -106,8 +106,17 @@ fn render(a: &RenderArgs) -> Result<(), CliError> {
         jpeg_quality: 0,
     };
     let start = Instant::now();
-    let (image, triangles) = with_threads(a.threads, || {
+    let (image, triangles, display) = with_threads(a.threads, || {
         let scene = load(&a.input, &a.model, &a.frame)?;
+        // The scene's [image] exposure adds to the command line's; its tone_map applies unless
+        // the command line asks for one other than the default clamp.
+        let mut display = options.display;
+        display.exposure += scene.image.exposure;
+        if let Some(t) = scene.image.tone_map
+            && a.tone_map == ToneMapArg::Clamp
+        {
+            display.tone_map = t;
+        }
         let progress = Progress::start(format!("rendering {}", a.input.display()));
         let prepared = Prepared::new(&scene)?;
         require_triangles(&a.input, &prepared)?;
@@ -118,8 +127,9 @@ fn render(a: &RenderArgs) -> Result<(), CliError> {
         for note in prepared.notes() {
             eprintln!("illum: note: {}: {note}", a.input.display());
         }
-        Ok((image, prepared.triangle_count()))
+        Ok((image, prepared.triangle_count(), display))
     })?;
+    options.display = display;
     let elapsed = start.elapsed();
     output::write_all(&outputs, &image, &options)?;
     let names: Vec<String> = outputs

@@ -5,6 +5,7 @@ use std::fmt;
 use std::path::Path;
 
 use glam::Vec3;
+use illum_image::ToneMap;
 use illum_lighting::{Attenuation, Material, SpecularModel};
 use illum_mesh::Transform;
 use illum_raster::{Interpolation, ShadingMode};
@@ -14,8 +15,8 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde_spanned::Spanned;
 
 use crate::spec::{
-    Builtin, CameraSpec, DEFAULT_AMBIENT, ImageSpec, LightSpec, MeshSource, NormalsMode,
-    ObjectSpec, PolygonMode, RenderMethod, RenderSpec, ShadingSpec,
+    Builtin, CameraSpec, DEFAULT_AMBIENT, EnvironmentMap, EnvironmentSpec, ImageSpec, LightSpec,
+    MeshSource, NormalsMode, ObjectSpec, PolygonMode, RenderMethod, RenderSpec, ShadingSpec,
 };
 use crate::{Place, Scene, SceneError};
 
@@ -78,8 +79,26 @@ struct RawScene {
     shading: Option<RawShading>,
     render: Option<RawRender>,
     ambient: Option<RawAmbient>,
-    light: Vec<Spanned<RawLight>>,
+    /// `None`: the key is absent (the default light); `Some([])`: no lights.
+    light: Option<Vec<Spanned<RawLight>>>,
     object: Vec<Spanned<RawObject>>,
+    environment: Option<Spanned<RawEnvironment>>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+struct RawEnvironment {
+    map: S<String>,
+    intensity: S<Triple>,
+    rotation: S<f32>,
+}
+
+/// `background`: an RGB triple (or a grey level), or a word (`"environment"`).
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawBackground {
+    Word(String),
+    Colour(Triple),
 }
 
 #[derive(Deserialize, Default)]
@@ -87,8 +106,10 @@ struct RawScene {
 struct RawImage {
     width: S<u32>,
     height: S<u32>,
-    background: S<Triple>,
+    background: S<RawBackground>,
     samples: S<u32>,
+    exposure: S<f32>,
+    tone_map: S<String>,
 }
 
 #[derive(Deserialize, Default)]
@@ -306,15 +327,25 @@ pub(crate) fn parse(text: &str, origin: &Path) -> Result<Scene, SceneError> {
         "ambient intensity",
         true,
     )?;
-    let mut lights = raw
-        .light
-        .iter()
-        .map(|l| light(&ctx, l))
-        .collect::<Result<Vec<_>, _>>()?;
-    if lights.is_empty() {
-        lights.push(LightSpec::DEFAULT);
-    }
+    let lights = match &raw.light {
+        None => vec![LightSpec::DEFAULT],
+        Some(list) => list
+            .iter()
+            .map(|l| light(&ctx, l))
+            .collect::<Result<Vec<_>, _>>()?,
+    };
     let dir = origin.parent().unwrap_or_else(|| Path::new(""));
+    let environment = raw
+        .environment
+        .as_ref()
+        .map(|e| environment(&ctx, e, dir))
+        .transpose()?;
+    if image.background_environment && environment.is_none() {
+        return ctx.err(
+            0,
+            "background = \"environment\" needs an [environment] table",
+        );
+    }
     let mut objects = raw
         .object
         .iter()
@@ -331,8 +362,54 @@ pub(crate) fn parse(text: &str, origin: &Path) -> Result<Scene, SceneError> {
         ambient,
         lights,
         objects,
+        environment,
         origin: origin.to_path_buf(),
         model: None,
+    })
+}
+
+/// `[environment]`: `map` (a preset or a file), `intensity`, `rotation`.
+fn environment(
+    ctx: &Ctx<'_>,
+    spanned: &Spanned<RawEnvironment>,
+    dir: &Path,
+) -> Result<EnvironmentSpec, SceneError> {
+    let raw = spanned.get_ref();
+    let Some(name) = &raw.map else {
+        return ctx.err(
+            spanned.span().start,
+            "[environment] needs a map (\"uniform\", \"studio\", \"sky\" or a .hdr or .exr file)",
+        );
+    };
+    let map = match name.get_ref().as_str() {
+        "uniform" => EnvironmentMap::Uniform,
+        "studio" => EnvironmentMap::Studio,
+        "sky" => EnvironmentMap::Sky,
+        file => {
+            let path = Path::new(file);
+            let ext = path
+                .extension()
+                .map(|e| e.to_string_lossy().to_ascii_lowercase());
+            if !matches!(ext.as_deref(), Some("hdr" | "exr")) {
+                return ctx.err(
+                    name.span().start,
+                    format!(
+                        "unknown environment map {file:?}, expected uniform, studio, sky or a .hdr or .exr file"
+                    ),
+                );
+            }
+            EnvironmentMap::File(dir.join(path))
+        }
+    };
+    Ok(EnvironmentSpec {
+        map,
+        intensity: ctx.triple(
+            raw.intensity.as_ref(),
+            Vec3::ONE,
+            "environment intensity",
+            true,
+        )?,
+        rotation: ctx.scalar(raw.rotation.as_ref(), 0.0, "environment rotation", false)?,
     })
 }
 
@@ -341,7 +418,46 @@ fn image(ctx: &Ctx<'_>, raw: &RawImage) -> Result<ImageSpec, SceneError> {
     let spec = ImageSpec {
         width: raw.width.as_ref().map_or(d.width, |v| *v.get_ref()),
         height: raw.height.as_ref().map_or(d.height, |v| *v.get_ref()),
-        background: ctx.triple(raw.background.as_ref(), d.background, "background", true)?,
+        background: match &raw.background {
+            Some(b) => {
+                match b.get_ref() {
+                    RawBackground::Colour(t) => ctx.triple(
+                        Some(&Spanned::new(b.span(), *t)),
+                        d.background,
+                        "background",
+                        true,
+                    )?,
+                    RawBackground::Word(w) if w == "environment" => Vec3::ZERO,
+                    RawBackground::Word(w) => {
+                        return ctx.err(
+                        b.span().start,
+                        format!("unknown background {w:?}, expected an RGB triple or \"environment\""),
+                    );
+                    }
+                }
+            }
+            None => d.background,
+        },
+        background_environment: matches!(
+            raw.background.as_ref().map(Spanned::get_ref),
+            Some(RawBackground::Word(w)) if w == "environment"
+        ),
+        exposure: ctx.scalar(raw.exposure.as_ref(), 0.0, "exposure", false)?,
+        tone_map: match &raw.tone_map {
+            None => None,
+            Some(t) => Some(ctx.word(
+                Some(t),
+                ToneMap::Clamp,
+                "tone map",
+                &[
+                    ("clamp", ToneMap::Clamp),
+                    ("reinhard", ToneMap::Reinhard),
+                    ("aces", ToneMap::AcesHill),
+                    ("aces-narkowicz", ToneMap::Aces),
+                    ("pbr-neutral", ToneMap::PbrNeutral),
+                ],
+            )?),
+        },
         samples: raw.samples.as_ref().map_or(d.samples, |v| *v.get_ref()),
     };
     if let Err(message) = spec.check_limits() {

@@ -46,9 +46,9 @@ pub use model::{MODEL_AMBIENT, RIG, VIEW_AZIMUTH_DEG, VIEW_ELEVATION_DEG};
 pub use pick::{Corner, Pick, Picker};
 pub use prepare::{CameraInfo, LightInfo, MaterialInfo, Prepared, SceneInfo};
 pub use spec::{
-    Builtin, CameraSpec, DEFAULT_AMBIENT, ImageSpec, LightSpec, MAX_BOUNCES, MAX_SAMPLES_PER_FRAME,
-    MAX_SIDE, MAX_SPP, MeshSource, NormalsMode, ObjectSpec, PolygonMode, RenderMethod, RenderSpec,
-    ShadingSpec, UpAxis, default_material,
+    Builtin, CameraSpec, DEFAULT_AMBIENT, EnvironmentMap, EnvironmentSpec, ImageSpec, LightSpec,
+    MAX_BOUNCES, MAX_SAMPLES_PER_FRAME, MAX_SIDE, MAX_SPP, MeshSource, NormalsMode, ObjectSpec,
+    PolygonMode, RenderMethod, RenderSpec, ShadingSpec, UpAxis, default_material,
 };
 
 /// A parsed, validated scene with its defaults filled in.
@@ -64,11 +64,14 @@ pub struct Scene {
     pub render: RenderSpec,
     /// `[ambient] intensity`: `Ia`.
     pub ambient: Vec3,
-    /// `[[light]]`; a TOML scene without any holds the default point light. Empty in a model
+    /// `[[light]]`; a TOML scene without the key holds the default point light, `light = []`
+    /// none. Empty in a model
     /// scene: the file's KHR_lights_punctual lights, or the key/fill/rim rig, are used.
     pub lights: Vec<LightSpec>,
     /// `[[object]]`; a TOML scene without any holds the builtin sphere.
     pub objects: Vec<ObjectSpec>,
+    /// `[environment]`: light from a radiance map (replacing `Ka Ia`), or `None`.
+    pub environment: Option<EnvironmentSpec>,
     /// The file the scene came from (for messages and relative paths).
     pub origin: PathBuf,
     /// `Some` for a scene built from a model file: how to frame and light it.
@@ -169,6 +172,7 @@ impl Scene {
             ambient: MODEL_AMBIENT,
             lights: Vec::new(),
             objects: vec![object],
+            environment: None,
             origin: path.to_path_buf(),
             model: Some(options.clone()),
         }

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use glam::Vec3;
+use illum_image::ToneMap;
 use illum_lighting::{Attenuation, Light, Material, SpecularModel};
 use illum_mesh::Transform;
 use illum_raster::{Camera, Interpolation, ShadingMode};
@@ -15,7 +16,7 @@ pub const MAX_SIDE: u32 = 32_768;
 /// The largest number of samples per frame accepted: `width * height * samples^2 <= 2^28`.
 pub const MAX_SAMPLES_PER_FRAME: u64 = 1 << 28;
 
-/// `[image]`: size, background and supersampling.
+/// `[image]`: size, background, supersampling and the display transform's scene defaults.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImageSpec {
     /// Width in pixels (default 640).
@@ -26,6 +27,13 @@ pub struct ImageSpec {
     pub background: Vec3,
     /// Supersampling per axis: `samples^2` samples per pixel (default 1).
     pub samples: u32,
+    /// `background = "environment"`: the environment map seen through the camera where no
+    /// geometry covers a pixel (composited over `background`, which is then black).
+    pub background_environment: bool,
+    /// Exposure in stops before the tone map, added to the command line's (default 0).
+    pub exposure: f32,
+    /// The tone map for PNG and JPEG output; `None` (the default) leaves it to the command line.
+    pub tone_map: Option<ToneMap>,
 }
 
 impl Default for ImageSpec {
@@ -35,8 +43,38 @@ impl Default for ImageSpec {
             height: 480,
             background: Vec3::ZERO,
             samples: 1,
+            background_environment: false,
+            exposure: 0.0,
+            tone_map: None,
         }
     }
+}
+
+/// Where an environment's radiance map comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EnvironmentMap {
+    /// `"uniform"`: `[ambient] intensity` from every direction, lighting the diffuse term only
+    /// (the lecture's model 1 exactly).
+    Uniform,
+    /// `"studio"`: soft boxes on a grey surround, generated
+    /// ([`illum_lighting::environment::presets::studio`]).
+    Studio,
+    /// `"sky"`: the CIE clear sky with a sun, generated
+    /// ([`illum_lighting::environment::presets::sky`]).
+    Sky,
+    /// An equirectangular `.hdr` or `.exr` file (resolved against the scene's folder).
+    File(PathBuf),
+}
+
+/// `[environment]`: light from a radiance map around the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvironmentSpec {
+    /// The map.
+    pub map: EnvironmentMap,
+    /// A multiplier of its radiance, per channel (default 1).
+    pub intensity: Vec3,
+    /// Degrees about `+Y` (default 0).
+    pub rotation: f32,
 }
 
 impl ImageSpec {

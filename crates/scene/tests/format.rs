@@ -47,7 +47,8 @@ fn empty_file_is_a_lit_sphere_with_every_default() {
             width: 640,
             height: 480,
             background: Vec3::ZERO,
-            samples: 1
+            samples: 1,
+            ..ImageSpec::default()
         }
     );
     assert_eq!(
@@ -183,7 +184,8 @@ material = { kd = 0.9 }
             width: 320,
             height: 200,
             background: Vec3::new(0.1, 0.2, 0.3),
-            samples: 3
+            samples: 3,
+            ..ImageSpec::default()
         }
     );
     assert_eq!(

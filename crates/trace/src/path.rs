@@ -51,9 +51,10 @@ pub struct PathSettings {
     pub seed: u64,
     /// How the material becomes a BRDF.
     pub normalization: Normalization,
-    /// `false` (the default): the ambient `Ia` is the radiance of the environment seen by every
-    /// ray that escapes after a bounce (the global counterpart of `Ka Ia`). `true`: the local
-    /// model's `Ka Ia` is added at the first hit and the environment is black.
+    /// `false` (the default): the ambient `Ia` (or, with [`Lighting::environment`], its map's
+    /// radiance from the ray's direction) is seen by every ray that escapes after a bounce (the
+    /// global counterpart of `Ka Ia`). `true`: the local model's `Ka Ia` is added at the first
+    /// hit and the environment is black.
     pub local_ambient: bool,
     /// Whether shadow rays are cast for next-event estimation (`false`: every light reaches
     /// every point it faces).
@@ -304,7 +305,13 @@ impl PathScene {
         for bounce in 0..=settings.max_bounces {
             let Some(hit) = self.bvh.closest_hit(&ray) else {
                 if bounce > 0 && !settings.local_ambient {
-                    radiance += throughput * self.lighting.ambient;
+                    // The environment's radiance from the ray's direction (uniform `Ia`
+                    // without a map), reached by BRDF sampling alone.
+                    let sky = match &self.lighting.environment {
+                        Some(environment) => environment.radiance(ray.direction),
+                        None => self.lighting.ambient,
+                    };
+                    radiance += throughput * sky;
                 }
                 return (radiance, bounce > 0);
             };

@@ -39,8 +39,31 @@ impl Prepared {
         }
         let frame = self.raster_frame(renderer)?;
         progress(1, 1);
-        Image::from_pixels(frame.width(), frame.height(), frame.pixels().to_vec())
+        let mut pixels = frame.pixels().to_vec();
+        self.composite_background(&mut pixels)?;
+        Image::from_pixels(frame.width(), frame.height(), pixels)
             .map_err(|e| SceneError::input(&self.origin, e.to_string()))
+    }
+
+    /// With `background = "environment"`, the map seen through the camera behind the objects
+    /// ([`super::environment::composite`]); nothing otherwise.
+    pub(super) fn composite_background(&self, pixels: &mut [[f32; 4]]) -> Result<(), SceneError> {
+        let Some(env) = self.lighting.environment.as_deref() else {
+            return Ok(());
+        };
+        if !self.background_environment {
+            return Ok(());
+        }
+        let aspect = self.settings.width as f32 / self.settings.height as f32;
+        let camera = PathCamera::new(
+            self.camera.eye,
+            self.camera.view_projection(aspect),
+            self.settings.width,
+            self.settings.height,
+        )
+        .map_err(|e| SceneError::input(&self.origin, e.to_string()))?;
+        super::environment::composite(pixels, env, &camera);
+        Ok(())
     }
 
     /// The path-traced frame, whatever the scene's method (the BVH and the path scene are built
@@ -158,6 +181,7 @@ impl Prepared {
             ..PathSettings::default()
         };
         let mut pixels = illum_trace::render_path(scene, camera, &settings, progress);
+        self.composite_background(&mut pixels)?;
         let bg = self.settings.background;
         if bg != Vec3::ZERO {
             for p in &mut pixels {

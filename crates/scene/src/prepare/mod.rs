@@ -2,6 +2,7 @@
 //! resolved, the camera and lights chosen, once, so that [`Prepared::render`] only draws.
 
 mod camera;
+mod environment;
 mod frame;
 mod info;
 mod lights;
@@ -14,7 +15,7 @@ mod tracer;
 use std::fmt;
 use std::path::PathBuf;
 
-use glam::Mat4;
+use glam::{Mat4, Vec3};
 use illum_lighting::Lighting;
 use illum_mesh::Model;
 use illum_raster::{Camera, Settings};
@@ -36,6 +37,8 @@ pub struct Prepared {
     settings: Settings,
     render: RenderSpec,
     shadows: bool,
+    /// `background = "environment"`.
+    background_environment: bool,
     tracer: Tracer,
     origin: PathBuf,
     info: SceneInfo,
@@ -78,10 +81,17 @@ impl Prepared {
         let bounds = bounds_of(&objects);
         let (camera, camera_source, cameras) = camera::choose(scene, &models, &objects, &bounds)?;
         let lights = lights::choose(scene, &models, &bounds, &camera, &mut notes);
+        let environment = environment::build(scene)?;
         let lighting = Lighting {
-            ambient: scene.ambient,
+            // An environment replaces the ambient term (`"uniform"` carries `Ia` itself).
+            ambient: if environment.is_some() {
+                Vec3::ZERO
+            } else {
+                scene.ambient
+            },
             lights: lights.iter().map(|l| l.light).collect(),
             specular: scene.shading.specular,
+            environment,
         };
         lighting
             .validate()
@@ -125,6 +135,7 @@ impl Prepared {
             settings,
             render: scene.render,
             shadows: scene.shading.shadows,
+            background_environment: scene.image.background_environment,
             tracer,
             origin: origin.clone(),
             info,
