@@ -4,6 +4,7 @@
 use std::time::Instant;
 
 use glam::Vec3;
+use illum_lighting::environment::SpecularChain;
 use illum_lighting::{Environment, RadianceMap};
 
 fn main() {
@@ -19,7 +20,10 @@ fn main() {
     let start = Instant::now();
     let env = Environment::new(map);
     let t = start.elapsed();
-    let sizes = env.specular_chain().map(|c| c.sizes()).unwrap_or_default();
+    let sizes = env
+        .specular_chain()
+        .map(SpecularChain::sizes)
+        .unwrap_or_default();
     println!(
         "{w}x{h}: prefilter {:.3} s, levels {sizes:?}",
         t.as_secs_f64()
