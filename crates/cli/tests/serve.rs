@@ -241,6 +241,7 @@ fn probe_numbers_are_the_lighting_crates() {
                     .with_attenuation(Attenuation { p: 0.5, k: 0.25 }),
             ],
             specular,
+            environment: None,
         };
         let material = Material::grey(0.6, 0.5, 0.5, 30.0);
         let eye = Vec3::new(0.0, 0.0, 4.2);

@@ -28,6 +28,7 @@ fn bench(c: &mut Criterion) {
         ambient: Vec3::splat(0.2),
         lights: vec![Light::point(Vec3::new(3.0, 3.0, 5.0), Vec3::ONE)],
         specular: SpecularModel::Blinn,
+        environment: None,
     };
     let mut renderer = Renderer::new();
     let mut group = c.benchmark_group("sphere_998k_1080p");

@@ -286,6 +286,7 @@ mod tests {
             ambient: Vec3::splat(0.2),
             lights: vec![Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::ONE)],
             specular: SpecularModel::Blinn,
+            environment: None,
         };
         let (eye, m) = (Vec3::new(0.0, 0.0, 3.0), Material::default());
         let point = |k: u32| {

@@ -58,6 +58,7 @@ fn render_all(
         ambient: Vec3::splat(0.2),
         lights: vec![Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::ONE)],
         specular: SpecularModel::Blinn,
+        environment: None,
     };
     let settings = Settings {
         width: 160,

@@ -85,6 +85,7 @@ fn sphere_centre_by_hand() {
         ambient: ia,
         lights: vec![Light::directional(Vec3::NEG_Z, il)],
         specular: SpecularModel::Phong,
+        environment: None,
     };
     let want = m.ka * ia + il * m.kd + il * m.ks;
     let mut r = Renderer::new();
@@ -144,6 +145,7 @@ fn flat_is_one_colour_per_polygon() {
         ambient: Vec3::splat(0.3),
         lights: vec![Light::point(Vec3::new(0.5, 1.0, 1.0), Vec3::ONE)],
         specular: SpecularModel::Blinn,
+        environment: None,
     };
     check_two_flat_faces(&geo, &lighting, &camera);
 }
@@ -178,6 +180,7 @@ fn phong_keeps_a_highlight_that_gouraud_misses() {
         ambient: Vec3::ONE,
         lights: vec![Light::directional(-l, Vec3::ONE)],
         specular: SpecularModel::Phong,
+        environment: None,
     };
     // At every vertex of that face the specular term is negligible.
     for &i in &tri {
@@ -847,6 +850,7 @@ fn grouped_batched_and_sample_by_sample_shading_agree_to_the_bit() {
                 Light::directional(Vec3::new(0.3, -1.0, -0.2).normalize(), Vec3::splat(0.4)),
             ],
             specular,
+            environment: None,
         };
         // Small triangles are interpolated forward in pass 1 (into the G-buffer), larger ones
         // (at 160 x 120) in pass 2; with a texture-less surface all of them in pass 2.
@@ -958,6 +962,7 @@ fn forward_and_deferred_meshes_mix_to_the_bit() {
         ambient: Vec3::splat(0.2),
         lights: vec![Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE)],
         specular: SpecularModel::Blinn,
+        environment: None,
     };
     let camera = Camera {
         eye: Vec3::new(0.4, 0.2, 3.2),
@@ -1038,6 +1043,7 @@ fn forward_and_deferred_gouraud_agree_to_the_bit() {
         ambient: Vec3::splat(0.2),
         lights: vec![Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE)],
         specular: SpecularModel::Blinn,
+        environment: None,
     };
     let camera = Camera {
         eye: Vec3::new(0.2, -0.3, 2.4),

@@ -257,6 +257,10 @@ fn encode(image: &Image, output: &Path, s: &Settings) -> Result<Vec<u8>, CliErro
         Format::Png => illum_image::encode_png_fast(image, &s.display),
         Format::Jpeg => illum_image::encode_jpeg(image, &s.display, 0),
         Format::Exr => illum_image::encode_exr(image, s.exr),
+        // `from_path` names only the formats written; HDR is read alone.
+        Format::Hdr => Err(illum_image::ImageError::UnknownFormat {
+            path: output.to_path_buf(),
+        }),
     }
     .map_err(write)
 }
