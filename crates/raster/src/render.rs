@@ -74,7 +74,7 @@ impl Renderer {
     /// twice, ambient + diffuse (`Ks = 0`) and specular (`Ka = Kd = 0`), and a sample is
     /// `T (A + D) + S` with both parts interpolated; flat multiplies the polygon's colour by
     /// `T`. Samples of a material with an alpha cutoff whose texture alpha is below it are
-    /// discarded before the depth test. Whole polygons ([`Primitives::Polygons`]) are drawn
+    /// discarded before the depth test. Whole polygons ([`crate::Primitives::Polygons`]) are drawn
     /// untextured. Triangles of blended materials ([`Surface::opacity`]) are composited
     /// back to front over the opaque surfaces after them (see [`Surface`]). Emission is
     /// added after lighting in every mode, and metallic-roughness maps change the Phong

@@ -504,7 +504,7 @@ fn frame(z: Vec3, local: Vec3) -> Vec3 {
 /// Renders `scene` through `camera`: RGBA, rows top to bottom, in linear radiance.
 ///
 /// Each pixel `(i, j)` averages `S x S` sub-samples at `(i + (kx + 0.5) / S, j + (ky + 0.5) / S)`
-/// (the rasterizer's positions), each the mean of `spp` paths ([`PathScene::trace`]). RGB is the
+/// (the rasterizer's positions), each the mean of `spp` paths (`PathScene::trace`). RGB is the
 /// average over sub-samples of the radiance, 0 where the camera ray escapes (premultiplied by the
 /// coverage); alpha is the fraction of sub-samples whose camera ray hits a surface.
 ///

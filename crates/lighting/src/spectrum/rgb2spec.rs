@@ -88,7 +88,7 @@ impl SigmoidPolynomial {
     /// on the CIELAB residual `r(c) = Lab(rgb(c)) - Lab(rgb)` (Jakob and Hanika 2019, section 4):
     /// `c <- c - J^-1 r` with `J` by central differences and the step halved until `|r|` falls.
     /// Where `rgb2spec_opt` walks its table from neighbouring solutions, this walks from the
-    /// colour's grey to the colour in [`STAGES`] steps, each started from the last solution.
+    /// colour's grey to the colour in `STAGES` (8) steps, each started from the last solution.
     pub fn fit(rgb: DVec3) -> Result<Self, SpectrumError> {
         check_reflectance(rgb)?;
         if rgb.x == rgb.y && rgb.y == rgb.z {
