@@ -3,7 +3,7 @@
 use glam::Vec3;
 
 use super::{LANES, Lanes, MaterialBatch, PointBatch};
-use crate::{Environment, Material, SpecularModel};
+use crate::{Environment, Lighting, Material, SpecularModel};
 
 /// Material `i` of a [`MaterialBatch`].
 #[inline]
@@ -22,7 +22,7 @@ pub(super) fn lane_material(materials: &MaterialBatch, i: usize) -> Material {
 /// lane by lane in scalar code: the map lookups do not vectorise, and the lanes without an
 /// environment never come here.
 #[inline(never)]
-pub(super) fn add_environment(
+fn add_environment(
     environment: &Environment,
     model: SpecularModel,
     material: impl Fn(usize) -> Material,
@@ -45,6 +45,23 @@ pub(super) fn add_environment(
         let add = diffuse + reflected;
         for (o, a) in out.iter_mut().zip(add.to_array()) {
             o[i] += a;
+        }
+    }
+}
+
+impl Lighting {
+    /// [`add_environment`] with this lighting's map and specular model, where it has a map;
+    /// nothing otherwise (the branch is outside the lanes).
+    #[inline]
+    pub(super) fn add_environment_lanes(
+        &self,
+        material: impl Fn(usize) -> Material,
+        points: &PointBatch,
+        eye: Vec3,
+        out: &mut [Lanes; 3],
+    ) {
+        if let Some(environment) = &self.environment {
+            add_environment(environment, self.specular, material, points, eye, out);
         }
     }
 }

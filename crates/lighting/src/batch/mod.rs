@@ -32,7 +32,7 @@ use glam::Vec3;
 use crate::power::{normal_from, squaring_exponent};
 use crate::{Light, Lighting, Material, SpecularModel};
 
-use environment::{add_environment, lane_material};
+use environment::lane_material;
 
 /// Points per batch.
 pub const LANES: usize = 8;
@@ -627,16 +627,7 @@ impl Lighting {
     #[must_use]
     pub fn shade_batch(&self, material: &Material, points: &PointBatch, eye: Vec3) -> [Lanes; 3] {
         let mut out = self.shade_batch_local(material, points, eye);
-        if let Some(environment) = &self.environment {
-            add_environment(
-                environment,
-                self.specular,
-                |_| *material,
-                points,
-                eye,
-                &mut out,
-            );
-        }
+        self.add_environment_lanes(|_| *material, points, eye, &mut out);
         out
     }
 
@@ -685,10 +676,10 @@ impl Lighting {
     ) {
         assert!(out.len() >= items.len(), "fewer outputs than batches");
         self.shade_batches_local(eye, items, &batch, out);
-        if let Some(environment) = &self.environment {
+        if self.environment.is_some() {
             for (item, o) in items.iter().zip(out.iter_mut()) {
                 let (material, points) = batch(item);
-                add_environment(environment, self.specular, |_| *material, points, eye, o);
+                self.add_environment_lanes(|_| *material, points, eye, o);
             }
         }
     }
@@ -749,10 +740,7 @@ impl Lighting {
             #[cfg(not(target_arch = "x86_64"))]
             shade_lanes::<sse::F8, _>(self, materials, points, eye)
         };
-        if let Some(environment) = &self.environment {
-            let lane = |i: usize| lane_material(materials, i);
-            add_environment(environment, self.specular, lane, points, eye, &mut out);
-        }
+        self.add_environment_lanes(|i| lane_material(materials, i), points, eye, &mut out);
         out
     }
 
@@ -767,10 +755,7 @@ impl Lighting {
         eye: Vec3,
     ) -> [Lanes; 3] {
         let mut out = shade_lanes::<sse::F8, _>(self, materials, points, eye);
-        if let Some(environment) = &self.environment {
-            let lane = |i: usize| lane_material(materials, i);
-            add_environment(environment, self.specular, lane, points, eye, &mut out);
-        }
+        self.add_environment_lanes(|i| lane_material(materials, i), points, eye, &mut out);
         out
     }
 
@@ -785,16 +770,7 @@ impl Lighting {
         eye: Vec3,
     ) -> [Lanes; 3] {
         let mut out = shade_lanes::<sse::F8, _>(self, material, points, eye);
-        if let Some(environment) = &self.environment {
-            add_environment(
-                environment,
-                self.specular,
-                |_| *material,
-                points,
-                eye,
-                &mut out,
-            );
-        }
+        self.add_environment_lanes(|_| *material, points, eye, &mut out);
         out
     }
 }
